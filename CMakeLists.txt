@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.22)
+project(samfov VERSION 0.1.0 LANGUAGES CXX)
+
+# ---- options -------------------------------------------------------------------------------------
+option(SAMFOV_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(SAMFOV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SAMFOV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SAMFOV_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/benchmarks" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+if(SAMFOV_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# samfov_add_module(NAME SOURCES ... [DEPS ...]) defines samfov_<name> with the alias samfov::<name>.
+# Headers live beside the sources and are included as "samfov/<name>/<file>.hpp".
+function(samfov_add_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(samfov_${name} STATIC ${ARG_SOURCES})
+  add_library(samfov::${name} ALIAS samfov_${name})
+  set_target_properties(samfov_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(samfov_${name} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(samfov_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  samfov_warnings(samfov_${name})
+endfunction()
+
+function(samfov_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wnon-virtual-dtor)
+  if(SAMFOV_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# Layers, bottom up (DESIGN.md): a module uses only modules listed before it.
+set(SAMFOV_MODULES core model control perception calibration fov sim mission)
+foreach(module ${SAMFOV_MODULES})
+  if(EXISTS ${PROJECT_SOURCE_DIR}/src/samfov/${module}/CMakeLists.txt)
+    add_subdirectory(src/samfov/${module})
+  endif()
+endforeach()
+
+add_subdirectory(tools/samfov)
+
+if(SAMFOV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SAMFOV_BUILD_BENCHMARKS)
+  add_subdirectory(tests/benchmarks)
+endif()
+
+# ---- install and package config (find_package(samfov) -> samfov::core, samfov::model, ...) --------
+set(SAMFOV_INSTALLED_MODULES core model)
+if(TARGET samfov_control)
+  list(APPEND SAMFOV_INSTALLED_MODULES control)
+endif()
+foreach(module ${SAMFOV_INSTALLED_MODULES})
+  install(TARGETS samfov_${module} EXPORT samfovTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY src/samfov/${module} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/samfov
+    FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+install(EXPORT samfovTargets NAMESPACE samfov:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/samfov)
+install(FILES models/sam.urdf models/scene.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/samfov/models)
+configure_package_config_file(cmake/samfovConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/samfovConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/samfov)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/samfovConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/samfovConfig.cmake ${CMAKE_BINARY_DIR}/samfovConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/samfov)

@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// Forward kinematics, frame Jacobians and their time derivatives. Allocation-free.
+
+#include "samfov/model/robot_data.hpp"
+#include "samfov/model/robot_model.hpp"
+
+namespace samfov {
+
+/// Poses of all bodies and their motion subspaces at q (velocities set to zero).
+void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q);
+/// Also the body velocities and Sdot, which the Jacobian derivative and C need.
+void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q,
+                       const VectorN& qd);
+
+/// Pose T_W_frame of a frame after forwardKinematics.
+Eigen::Isometry3d framePose(const RobotModel& model, const RobotData& data, int frame);
+
+/// Body Jacobian of a frame, linear rows first: V = [v; w] of the frame origin, in the frame's
+/// axes (DESIGN.md: V1 = J1 qd). Needs forwardKinematics(q).
+void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame, Matrix6N& J);
+
+/// d/dt of frameBodyJacobian along qd. Needs forwardKinematics(q, qd).
+void frameBodyJacobianDot(const RobotModel& model, const RobotData& data, int frame,
+                          Matrix6N& Jdot);
+
+/// Body twist [v; w] of a frame (linear first, frame axes). Needs forwardKinematics(q, qd).
+Vector6 frameBodyTwist(const RobotModel& model, const RobotData& data, int frame);
+
+}  // namespace samfov

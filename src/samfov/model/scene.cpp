@@ -1,0 +1,87 @@
+#include "samfov/model/scene.hpp"
+
+#include <set>
+
+#include "samfov/core/error.hpp"
+#include "samfov/core/yaml_util.hpp"
+#include "samfov/model/urdf_loader.hpp"
+
+namespace samfov {
+
+Eigen::Isometry3d Scene::T_O_H() const {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = hole_center_O;
+  return T;
+}
+
+const TagMarker* Scene::findTag(int id) const {
+  for (const TagMarker& tag : tags) {
+    if (tag.id == id) return &tag;
+  }
+  return nullptr;
+}
+
+std::array<Eigen::Vector3d, 4> tagCornersInTag(double size_m) {
+  const double h = 0.5 * size_m;
+  return {Eigen::Vector3d(-h, h, 0.0), Eigen::Vector3d(h, h, 0.0), Eigen::Vector3d(h, -h, 0.0),
+          Eigen::Vector3d(-h, -h, 0.0)};
+}
+
+std::array<Eigen::Vector3d, 4> tagCornersInBox(const TagMarker& tag) {
+  std::array<Eigen::Vector3d, 4> corners = tagCornersInTag(tag.size_m);
+  for (Eigen::Vector3d& c : corners) c = tag.T_O_tag * c;
+  return corners;
+}
+
+Scene loadScene(const std::string& path) {
+  const yaml::Node root = yaml::loadFile(path);
+  root.requireOnlyKeys({"family", "floor", "box", "hole", "tags"});
+  Scene scene;
+  scene.source_file = path;
+  scene.family = root.getString("family", scene.family);
+
+  if (root.has("floor")) {
+    const yaml::Node floor = root["floor"];
+    floor.requireOnlyKeys({"z_m", "size_m"});
+    scene.floor_z_m = floor.getDouble("z_m", 0.0);
+    if (floor.has("size_m")) {
+      const std::vector<double> s = floor["size_m"].asDoubles(2);
+      scene.floor_size_m = {s[0], s[1]};
+    }
+  }
+
+  const yaml::Node box = root["box"];
+  box.requireOnlyKeys({"size_m", "T_W_O"});
+  scene.box_size_m = box["size_m"].asVector3();
+  if ((scene.box_size_m.array() <= 0.0).any()) box["size_m"].fail("expected positive sizes");
+  scene.T_W_O = yaml::asPoseXyzRpyDeg(box["T_W_O"]);
+
+  const yaml::Node hole = root["hole"];
+  hole.requireOnlyKeys({"center_O", "diameter_m", "depth_m", "rim_width_m"});
+  scene.hole_center_O = hole["center_O"].asVector3();
+  scene.hole_diameter_m = hole["diameter_m"].asDouble();
+  scene.hole_depth_m = hole["depth_m"].asDouble();
+  scene.hole_rim_width_m = hole.getDouble("rim_width_m", scene.hole_rim_width_m);
+  if (scene.hole_diameter_m <= 0.0) hole["diameter_m"].fail("expected a positive diameter");
+  if (scene.hole_depth_m <= 0.0) hole["depth_m"].fail("expected a positive depth");
+
+  const yaml::Node tags = root["tags"];
+  if (!tags.isSequence() || tags.size() == 0) tags.fail("expected a non-empty list of tags");
+  std::set<int> ids;
+  for (std::size_t i = 0; i < tags.size(); ++i) {
+    const yaml::Node t = tags.at(i);
+    t.requireOnlyKeys({"id", "size_m", "T_O_tag"});
+    TagMarker tag;
+    tag.id = t["id"].asInt();
+    tag.size_m = t["size_m"].asDouble();
+    if (tag.size_m <= 0.0) t["size_m"].fail("expected a positive tag size");
+    if (!ids.insert(tag.id).second) t["id"].fail("duplicate tag id " + std::to_string(tag.id));
+    tag.T_O_tag = yaml::asPoseXyzRpyDeg(t["T_O_tag"]);
+    scene.tags.push_back(tag);
+  }
+  return scene;
+}
+
+std::string defaultScenePath() { return modelsDir() + "/scene.yaml"; }
+
+}  // namespace samfov

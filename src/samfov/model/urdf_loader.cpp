@@ -1,0 +1,202 @@
+#include "samfov/model/urdf_loader.hpp"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "samfov/core/error.hpp"
+
+namespace samfov {
+namespace {
+
+Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  double x = 0, y = 0, z = 0, w = 1;
+  pose.rotation.getQuaternion(x, y, z, w);
+  T.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return T;
+}
+
+// Accumulates the inertia of rigidly joined links about a body's origin, then splits it into
+// mass, COM and inertia about the COM (parallel-axis theorem).
+struct InertiaSum {
+  double mass = 0.0;
+  Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia_origin = Eigen::Matrix3d::Zero();
+
+  void add(double m, const Eigen::Vector3d& c, const Eigen::Matrix3d& I_c) {
+    mass += m;
+    first_moment += m * c;
+    inertia_origin += I_c + m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  }
+  void writeTo(Body& body) const {
+    body.mass = mass;
+    body.com = mass > 0.0 ? Eigen::Vector3d(first_moment / mass) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d& c = body.com;
+    body.inertia_com =
+        inertia_origin - mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  }
+};
+
+class ChainBuilder {
+ public:
+  ChainBuilder(const urdf::ModelInterface& urdf, const std::string& file)
+      : urdf_(urdf), file_(file) {}
+
+  RobotModel build() {
+    model_.name = urdf_.getName();
+    model_.source_file = file_;
+    const urdf::LinkConstSharedPtr root = urdf_.getRoot();
+    if (!root) throw Error(file_, "URDF has no root link");
+    model_.root_link = root->name;
+    visit(*root, -1, Eigen::Isometry3d::Identity());
+    if (num_bodies_ != kDof) {
+      throw Error(file_, "expected " + std::to_string(kDof) +
+                             " revolute joints in one chain (base yaw + 7 arm joints), found " +
+                             std::to_string(num_bodies_));
+    }
+    for (int i = 0; i < kDof; ++i) {
+      if (!has_inertial_[i]) {
+        throw Error(file_, "link '" + model_.bodies[i].link_name +
+                               "': missing <inertial> (every link moved by a joint needs one)");
+      }
+      inertia_[i].writeTo(model_.bodies[i]);
+      if (!(model_.bodies[i].mass > 0.0)) {
+        throw Error(file_, "link '" + model_.bodies[i].link_name + "': mass must be positive");
+      }
+    }
+    model_.ee_frame = model_.findFrame("tool_tip");
+    if (model_.ee_frame < 0) {
+      model_.ee_frame = model_.findFrame(model_.bodies[kDof - 1].link_name);
+    }
+    model_.flange_frame = model_.findFrame("lwr_flange");
+    model_.platform_frame = model_.findFrame("platform");
+    model_.arm_base_frame = model_.findFrame("lwr_base");
+    model_.cam0_frame = model_.findFrame("cam0_optical");
+    model_.cam1_frame = model_.findFrame("cam1_optical");
+    return model_;
+  }
+
+ private:
+  void visit(const urdf::Link& link, int body, const Eigen::Isometry3d& T_body_link) {
+    model_.frames.push_back({link.name, body, T_body_link});
+    if (body >= 0) {
+      addInertia(link, body, T_body_link);
+      addCapsules(link, body, T_body_link);
+    }
+    for (const urdf::JointSharedPtr& joint : link.child_joints) {
+      const urdf::LinkConstSharedPtr child = urdf_.getLink(joint->child_link_name);
+      if (!child) throw Error(file_, "joint '" + joint->name + "': unknown child link");
+      const Eigen::Isometry3d T_body_joint =
+          T_body_link * toIsometry(joint->parent_to_joint_origin_transform);
+      if (joint->type == urdf::Joint::FIXED) {
+        visit(*child, body, T_body_joint);
+      } else if (joint->type == urdf::Joint::REVOLUTE) {
+        const int new_body = addBody(*joint, *child, body, T_body_joint);
+        visit(*child, new_body, Eigen::Isometry3d::Identity());
+      } else {
+        throw Error(file_, "joint '" + joint->name +
+                               "': unsupported joint type (samfov supports revolute and fixed)");
+      }
+    }
+  }
+
+  int addBody(const urdf::Joint& joint, const urdf::Link& child, int parent_body,
+              const Eigen::Isometry3d& T_parent_joint) {
+    if (parent_body != num_bodies_ - 1) {
+      throw Error(file_, "joint '" + joint.name +
+                             "': the revolute joints do not form one chain (a branch starts here)");
+    }
+    if (num_bodies_ >= kDof) {
+      throw Error(file_, "joint '" + joint.name + "': more than " + std::to_string(kDof) +
+                             " revolute joints");
+    }
+    Body& b = model_.bodies[num_bodies_];
+    b.joint_name = joint.name;
+    b.link_name = child.name;
+    b.T_parent_joint = T_parent_joint;
+    b.axis = {joint.axis.x, joint.axis.y, joint.axis.z};
+    if (b.axis.norm() < 1e-9) throw Error(file_, "joint '" + joint.name + "': zero <axis>");
+    b.axis.normalize();
+    if (!joint.limits) throw Error(file_, "joint '" + joint.name + "': missing <limit>");
+    b.limits = {joint.limits->lower, joint.limits->upper, joint.limits->effort,
+                joint.limits->velocity};
+    if (!(b.limits.lower < b.limits.upper) || !(b.limits.effort > 0.0) ||
+        !(b.limits.velocity > 0.0)) {
+      throw Error(file_, "joint '" + joint.name +
+                             "': <limit> needs lower < upper and positive effort and velocity");
+    }
+    if (joint.dynamics) {
+      b.damping = joint.dynamics->damping;
+      b.friction = joint.dynamics->friction;
+    }
+    has_inertial_[num_bodies_] = static_cast<bool>(child.inertial);
+    return num_bodies_++;
+  }
+
+  void addInertia(const urdf::Link& link, int body, const Eigen::Isometry3d& T_body_link) {
+    if (!link.inertial) return;
+    const urdf::Inertial& in = *link.inertial;
+    const Eigen::Isometry3d T_body_inertial = T_body_link * toIsometry(in.origin);
+    Eigen::Matrix3d I;
+    I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    const Eigen::Matrix3d R = T_body_inertial.linear();
+    if (!std::isfinite(in.mass) || in.mass < 0.0 || !I.allFinite()) {
+      throw Error(file_, "link '" + link.name + "': invalid <inertial>");
+    }
+    inertia_[body].add(in.mass, T_body_inertial.translation(), R * I * R.transpose());
+  }
+
+  void addCapsules(const urdf::Link& link, int body, const Eigen::Isometry3d& T_body_link) {
+    for (const urdf::CollisionSharedPtr& collision : link.collision_array) {
+      if (!collision || !collision->geometry) continue;
+      if (collision->geometry->type != urdf::Geometry::CYLINDER) continue;
+      const auto& cylinder = static_cast<const urdf::Cylinder&>(*collision->geometry);
+      model_.capsules.push_back({link.name, body, T_body_link * toIsometry(collision->origin),
+                                 cylinder.radius, cylinder.length});
+    }
+  }
+
+  const urdf::ModelInterface& urdf_;
+  std::string file_;
+  RobotModel model_;
+  int num_bodies_ = 0;
+  std::array<InertiaSum, kDof> inertia_;
+  std::array<bool, kDof> has_inertial_{};
+};
+
+}  // namespace
+
+RobotModel loadUrdfString(const std::string& xml, const std::string& name) {
+  // urdfdom reports its parse errors through console_bridge; keep them on stderr but make our
+  // own one-line error the one that names the file.
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
+  if (!urdf) {
+    throw Error(name, "malformed URDF (urdfdom could not parse it: check the XML and that every "
+                      "link and joint is complete)");
+  }
+  return ChainBuilder(*urdf, name).build();
+}
+
+RobotModel loadUrdf(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path, "cannot open URDF file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return loadUrdfString(ss.str(), path);
+}
+
+std::string modelsDir() {
+  if (const char* env = std::getenv("SAMFOV_MODELS_DIR")) return env;
+  return SAMFOV_MODELS_DIR;
+}
+
+std::string defaultUrdfPath() { return modelsDir() + "/sam.urdf"; }
+
+}  // namespace samfov

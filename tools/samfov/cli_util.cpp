@@ -1,0 +1,38 @@
+#include "cli_util.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <vector>
+
+#include "samfov/core/error.hpp"
+
+namespace samfov::cli {
+
+VectorN parseJointVector(const std::string& text, const std::string& what, bool degrees) {
+  std::string normalized = text;
+  for (char& c : normalized) {
+    if (c == ',') c = ' ';
+  }
+  std::istringstream in(normalized);
+  std::vector<double> values;
+  std::string token;
+  while (in >> token) {
+    char* end = nullptr;
+    const double value = std::strtod(token.c_str(), &end);
+    if (end != token.c_str() + token.size()) {
+      throw Error(what, "'" + token + "' is not a number");
+    }
+    if (!std::isfinite(value)) throw Error(what, "'" + token + "' is not finite");
+    values.push_back(value);
+  }
+  if (values.size() != static_cast<std::size_t>(kDof)) {
+    throw Error(what, "expected " + std::to_string(kDof) + " values, got " +
+                          std::to_string(values.size()));
+  }
+  VectorN q;
+  for (int i = 0; i < kDof; ++i) q[i] = degrees ? values[i] * M_PI / 180.0 : values[i];
+  return q;
+}
+
+}  // namespace samfov::cli

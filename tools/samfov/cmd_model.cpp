@@ -1,0 +1,137 @@
+// samfov model: print the kinematic tree and the dynamics at one state.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "cli_util.hpp"
+#include "command.hpp"
+#include "samfov/model/dynamics.hpp"
+#include "samfov/model/kinematics.hpp"
+#include "samfov/model/urdf_loader.hpp"
+
+namespace samfov::cli {
+namespace {
+
+struct ModelOptions {
+  std::string urdf;
+  std::string q_text;
+  std::string qd_text;
+  bool degrees = false;
+  bool json = false;
+};
+
+template <typename M>
+nlohmann::json toJson(const M& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+nlohmann::json toJsonVector(const VectorN& v) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int i = 0; i < kDof; ++i) out.push_back(v[i]);
+  return out;
+}
+
+template <typename M>
+void printMatrix(const std::string& name, const M& m) {
+  std::cout << name << " =\n";
+  const Eigen::IOFormat format(6, 0, " ", "\n", "  [", "]");
+  std::cout << std::setprecision(6) << m.format(format) << "\n";
+}
+
+int runModel(const ModelOptions& opt) {
+  const std::string path = opt.urdf.empty() ? defaultUrdfPath() : opt.urdf;
+  const RobotModel model = loadUrdf(path);
+  const VectorN q =
+      opt.q_text.empty() ? VectorN::Zero().eval() : parseJointVector(opt.q_text, "--q", opt.degrees);
+  const VectorN qd = opt.qd_text.empty() ? VectorN::Zero().eval()
+                                         : parseJointVector(opt.qd_text, "--qd", opt.degrees);
+  RobotData data;
+  computeAllTerms(model, data, q, qd);
+  const Eigen::Isometry3d T_W_E = framePose(model, data, model.ee_frame);
+  Matrix6N J_E;
+  frameBodyJacobian(model, data, model.ee_frame, J_E);
+  const Eigen::Matrix4d T_W_C0 = model.cam0_frame >= 0
+                                     ? framePose(model, data, model.cam0_frame).matrix()
+                                     : Eigen::Matrix4d::Identity().eval();
+
+  if (opt.json) {
+    nlohmann::json out;
+    out["urdf"] = path;
+    out["dof"] = kDof;
+    out["root_link"] = model.root_link;
+    out["ee_link"] = model.frames[model.ee_frame].name;
+    nlohmann::json joints = nlohmann::json::array();
+    for (const Body& b : model.bodies) {
+      joints.push_back({{"name", b.joint_name},
+                        {"child_link", b.link_name},
+                        {"lower", b.limits.lower},
+                        {"upper", b.limits.upper},
+                        {"effort", b.limits.effort},
+                        {"velocity", b.limits.velocity},
+                        {"mass", b.mass}});
+    }
+    out["joints"] = joints;
+    out["total_mass"] = model.totalMass();
+    out["q"] = toJsonVector(q);
+    out["qd"] = toJsonVector(qd);
+    out["M"] = toJson(data.M);
+    out["C"] = toJson(data.C);
+    out["g"] = toJsonVector(data.g);
+    out["T_W_E"] = toJson(T_W_E.matrix());
+    out["J_E"] = toJson(J_E);
+    out["T_W_C0"] = toJson(T_W_C0);
+    std::cout << out.dump() << "\n";
+    return 0;
+  }
+
+  std::cout << "robot '" << model.name << "' from " << path << "\n";
+  std::cout << "root link: " << model.root_link << "\n";
+  std::cout << std::fixed << std::setprecision(3);
+  for (int i = 0; i < kDof; ++i) {
+    const Body& b = model.bodies[i];
+    std::cout << "  q" << i << "  " << std::left << std::setw(10) << b.joint_name << " -> "
+              << std::setw(12) << b.link_name << std::right << " limits [" << std::setw(7)
+              << b.limits.lower * 180.0 / M_PI << ", " << std::setw(7)
+              << b.limits.upper * 180.0 / M_PI << "] deg, " << std::setw(6) << b.limits.effort
+              << " Nm, " << std::setw(6) << b.limits.velocity * 180.0 / M_PI
+              << " deg/s, mass (lumped) " << b.mass << " kg\n";
+  }
+  std::cout << "frames:";
+  for (const Frame& f : model.frames) std::cout << " " << f.name;
+  std::cout << "\ncollision capsules: " << model.capsules.size() << "\n";
+  std::cout << "total mass (moving bodies): " << model.totalMass() << " kg\n";
+  std::cout << "ee link: " << model.frames[model.ee_frame].name << "\n\n";
+  std::cout.unsetf(std::ios::floatfield);
+  printMatrix("q", q.transpose());
+  printMatrix("qd", qd.transpose());
+  printMatrix("M", data.M);
+  printMatrix("C", data.C);
+  printMatrix("g", data.g.transpose());
+  printMatrix("T_W_E", T_W_E.matrix());
+  printMatrix("J_E (body, linear rows first)", J_E);
+  printMatrix("T_W_C0", T_W_C0);
+  return 0;
+}
+
+const Registrar registrar("model", [](CLI::App& app) -> std::function<int()> {
+  auto opt = std::make_shared<ModelOptions>();
+  CLI::App* sub = app.add_subcommand("model", "Print the kinematic tree and M, C, g, T_W_E, J_E");
+  sub->add_option("--urdf", opt->urdf, "URDF file (default: models/sam.urdf)");
+  sub->add_option("--q", opt->q_text, "joint angles, 8 values (rad, or deg with --deg)");
+  sub->add_option("--qd", opt->qd_text, "joint rates, 8 values (rad/s, or deg/s with --deg)");
+  sub->add_flag("--deg", opt->degrees, "read --q and --qd in degrees");
+  sub->add_flag("--json", opt->json, "print one JSON object");
+  return [opt] { return runModel(*opt); };
+});
+
+}  // namespace
+}  // namespace samfov::cli
