@@ -1,0 +1,41 @@
+#pragma once
+/// @file
+/// The one way the closed loop reaches a robot: read the state, write a command, advance one
+/// control period. The Bullet simulator implements it; so could SAM's hardware driver.
+
+#include "samfov/core/types.hpp"
+
+namespace samfov {
+
+/// How the base yaw joint is actuated (paper III-B and III-C).
+enum class BaseMode {
+  kTorque,    // tau[0] is a yaw torque
+  kVelocity,  // an inner loop tracks base_yaw_rate_ref; tau[0] is ignored
+};
+
+struct RobotState {
+  double time_s = 0.0;
+  VectorN q = VectorN::Zero();   // measured (may carry sensor noise)
+  VectorN qd = VectorN::Zero();  // measured
+  bool base_rate_saturated = false;  // the base's inner velocity loop hit its torque limit
+};
+
+struct RobotCommand {
+  VectorN tau = VectorN::Zero();  // joint torques, Nm (tau[0] used only in BaseMode::kTorque)
+  double base_yaw_rate_ref = 0.0;  // rad/s, used only in BaseMode::kVelocity
+};
+
+class RobotInterface {
+ public:
+  virtual ~RobotInterface() = default;
+  virtual BaseMode baseMode() const = 0;
+  /// Control period, s (1e-3 for SAM).
+  virtual double period() const = 0;
+  virtual RobotState read() = 0;
+  virtual void write(const RobotCommand& command) = 0;
+  /// Applies the last command for one period (the simulator steps physics; hardware waits for
+  /// the next cycle).
+  virtual void advance() = 0;
+};
+
+}  // namespace samfov
