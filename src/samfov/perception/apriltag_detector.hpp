@@ -1,0 +1,81 @@
+#pragma once
+/// @file
+/// AprilTag detection through libapriltag (pimpl: neither OpenCV nor apriltag headers here).
+///
+/// Pixel convention of the returned corners: OpenCV's (centre of the top-left pixel = (0, 0)).
+/// libapriltag 3.3 itself reports corners in a convention where the top-left pixel's centre is
+/// (0.5, 0.5) (see kLibApriltagPixelOffset); the detector subtracts that offset.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace samfov {
+
+/// libapriltag's corner coordinates minus OpenCV's for the same image point, in pixels.
+inline constexpr double kLibApriltagPixelOffset = 0.5;
+
+struct AprilTagParams {
+  std::string family = "tag36h11";
+  double decimate = 2.0;      // quad_decimate, >= 1
+  double sigma = 0.0;         // quad_sigma (Gaussian blur), >= 0
+  int threads = 1;            // nthreads, 1..64
+  bool refine_edges = true;
+  double decode_sharpening = 0.25;
+  int max_hamming = 2;        // detections with more bit errors are dropped (0..3)
+};
+
+/// Families libapriltag 3.3 ships, in the spelling `family` accepts.
+std::vector<std::string> supportedAprilTagFamilies();
+
+struct TagDetection {
+  int id = -1;
+  int hamming = 0;
+  double decision_margin = 0.0;
+  /// libapriltag's det->p order (counter-clockwise in the image around the tag as read:
+  /// bottom-left, bottom-right, top-right, top-left of the tag), OpenCV pixel convention.
+  std::array<Eigen::Vector2d, 4> corners;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  /// Homography from tag coordinates ([-1,1]^2) to OpenCV pixels (row-major).
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+};
+
+/// A borrowed 8-bit grey image; row r starts at data + r * stride.
+struct GrayImageView {
+  const std::uint8_t* data = nullptr;
+  int width = 0;
+  int height = 0;
+  int stride = 0;
+};
+
+class AprilTagDetector {
+ public:
+  /// Throws samfov::Error for an unknown family or parameters out of range (names the field).
+  explicit AprilTagDetector(const AprilTagParams& params);
+  ~AprilTagDetector();
+  AprilTagDetector(AprilTagDetector&&) noexcept;
+  AprilTagDetector& operator=(AprilTagDetector&&) noexcept;
+  AprilTagDetector(const AprilTagDetector&) = delete;
+  AprilTagDetector& operator=(const AprilTagDetector&) = delete;
+
+  /// Detects tags in the whole image; results sorted by id, then by corners. An empty or null
+  /// image gives no detections.
+  std::vector<TagDetection> detect(const GrayImageView& image);
+  /// Detects inside the region [x0, x0+w) x [y0, y0+h) and returns full-image coordinates.
+  /// The origin is rounded down to a multiple of 4 * decimate (libapriltag thresholds 4-pixel
+  /// tiles of the decimated image), and the region is clipped to the image.
+  std::vector<TagDetection> detectInRegion(const GrayImageView& image, int x0, int y0, int w,
+                                           int h);
+
+  const AprilTagParams& params() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace samfov
