@@ -15,13 +15,13 @@ enum class BaseMode {
 
 struct RobotState {
   double time_s = 0.0;
-  VectorN q = VectorN::Zero();   // measured (may carry sensor noise)
-  VectorN qd = VectorN::Zero();  // measured
+  VectorN q = VectorN::Zero();       // measured (may carry sensor noise)
+  VectorN qd = VectorN::Zero();      // measured
   bool base_rate_saturated = false;  // the base's inner velocity loop hit its torque limit
 };
 
 struct RobotCommand {
-  VectorN tau = VectorN::Zero();  // joint torques, Nm (tau[0] used only in BaseMode::kTorque)
+  VectorN tau = VectorN::Zero();   // joint torques, Nm (tau[0] used only in BaseMode::kTorque)
   double base_yaw_rate_ref = 0.0;  // rad/s, used only in BaseMode::kVelocity
 };
 
