@@ -1,0 +1,109 @@
+#pragma once
+/// @file
+/// BulletSimulator: the truth. SAM's 8-DoF chain as a double-precision Bullet btMultiBody (fixed
+/// base at the world, 8 revolute links) built from a RobotModel, stepped at the control period
+/// with a fixed number of physics substeps, behind the same RobotInterface a hardware driver
+/// would implement. No Bullet header leaks out of this file (pimpl).
+///
+/// Per physics substep h = dt / substeps, the applied joint torque is
+///   tau_applied = clip(command, effort limits)      (arm joints; base in BaseMode::kTorque)
+///   tau_base    = clip(K_v (qd_b,ref - qd_b), +-tau_b,max)   (base in BaseMode::kVelocity)
+///   tau_applied -= viscous * qd                     (truth friction, explicit)
+/// and Coulomb friction acts as a velocity constraint (a btMultiBodyJointMotor with target
+/// velocity 0 and force bound `coulomb`), so sticking is exact and does not chatter.
+/// Bullet integrates semi-implicit (symplectic) Euler: qd += h qdd(q, qd); q += h qd.
+
+#include <cstdint>
+#include <memory>
+
+#include "samfov/control/robot_interface.hpp"
+#include "samfov/model/model_error.hpp"
+#include "samfov/model/robot_model.hpp"
+
+namespace samfov {
+
+struct SimParams {
+  BaseMode base_mode = BaseMode::kTorque;
+  /// Control period, s: one advance() call.
+  double dt_s = 1e-3;
+  /// Physics substeps per control period (h = dt_s / substeps). 4 keeps the energy drift of a
+  /// free 10 s swing well under 5 % (see tests/unit/sim/test_bullet_simulator.cpp).
+  int substeps = 4;
+  /// Bullet's btMultiBody link damping (Bullet's default is 0.04 for both, which drains energy);
+  /// 0 makes the simulator follow M qdd + C qd + g = tau exactly.
+  double linear_damping = 0.0;
+  double angular_damping = 0.0;
+  /// Bullet clamps every joint rate to this, rad/s (Bullet's default, 100).
+  double max_coordinate_velocity = 100.0;
+  /// Self-collision between links. The links carry no collision shapes in this version, so
+  /// true has no effect yet; it is passed to btMultiBody::setHasSelfCollision.
+  bool self_collision = false;
+
+  /// Base inner velocity loop (BaseMode::kVelocity), like SAM's propeller yaw controller:
+  /// tau_b = clip(K_v (rate_ref - qd_b), +-base_torque_limit). Closed loop is first order with
+  /// time constant M_bb / K_v while unsaturated (M_bb ~ 10 kg m^2 for SAM).
+  double base_rate_gain_Nms = 200.0;
+  double base_torque_limit_Nm = 60.0;
+
+  /// Commanded torques are clipped to the model's effort limits (the actuators' capability).
+  bool clip_to_effort_limits = true;
+
+  /// Truth joint friction, added to the URDF's <dynamics friction/damping> of the truth model.
+  VectorN coulomb_friction_Nm = VectorN::Zero();
+  VectorN viscous_friction_Nms = VectorN::Zero();
+
+  /// Gaussian measurement noise on read()'s q and qd (std), drawn once per control period from
+  /// a generator seeded with `noise_seed` at construction and at every reset().
+  double q_noise_std_rad = 0.0;
+  double qd_noise_std_rad_s = 0.0;
+  std::uint64_t noise_seed = 0;
+};
+
+/// Copies ModelError's truth friction (Coulomb, viscous) onto the arm joints q[1..7] of params.
+void applyModelErrorFriction(const ModelError& error, SimParams& params);
+
+class BulletSimulator final : public RobotInterface {
+ public:
+  /// Builds the multibody from `truth` (copied). Throws samfov::Error on invalid params
+  /// (dt_s <= 0, substeps < 1, negative gains/noise, non-finite values).
+  BulletSimulator(const RobotModel& truth, const SimParams& params);
+  ~BulletSimulator() override;
+  BulletSimulator(const BulletSimulator&) = delete;
+  BulletSimulator& operator=(const BulletSimulator&) = delete;
+
+  BaseMode baseMode() const override;
+  double period() const override;
+  /// Measured state: the true state plus this period's noise sample (idempotent within a period).
+  RobotState read() override;
+  /// Stores the command for the next advance(). Non-finite entries are replaced by 0 and counted.
+  void write(const RobotCommand& command) override;
+  /// Steps physics by one period (substeps of dt_s / substeps), then draws new noise.
+  void advance() override;
+
+  /// Sets the true state, time 0, zero command, and re-seeds the noise.
+  void reset(const VectorN& q0, const VectorN& qd0 = VectorN::Zero());
+
+  const VectorN& trueQ() const;
+  const VectorN& trueQd() const;
+  /// True pose T_W_body of body i (its joint frame), read back from Bullet's link transform.
+  Eigen::Isometry3d trueBodyPose(int body) const;
+  double time() const;
+  /// Joint torques applied in the last substep (after clipping, incl. the base loop's torque and
+  /// viscous friction; Coulomb friction is a constraint and not included).
+  const VectorN& appliedTorque() const;
+  /// The base loop hit its torque limit in the last period (BaseMode::kVelocity).
+  bool baseRateSaturated() const;
+  /// Number of command entries that were non-finite (replaced by 0) since construction.
+  long nonfiniteCommandCount() const;
+  /// False once the physics state became non-finite; advance() then does nothing.
+  bool healthy() const;
+
+  const RobotModel& truthModel() const;
+  const SimParams& params() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace samfov
