@@ -21,12 +21,12 @@ inline constexpr double kLibApriltagPixelOffset = 0.5;
 
 struct AprilTagParams {
   std::string family = "tag36h11";
-  double decimate = 2.0;      // quad_decimate, >= 1
-  double sigma = 0.0;         // quad_sigma (Gaussian blur), >= 0
-  int threads = 1;            // nthreads, 1..64
+  double decimate = 2.0;  // quad_decimate, >= 1
+  double sigma = 0.0;     // quad_sigma (Gaussian blur), >= 0
+  int threads = 1;        // nthreads, 1..64
   bool refine_edges = true;
   double decode_sharpening = 0.25;
-  int max_hamming = 2;        // detections with more bit errors are dropped (0..3)
+  int max_hamming = 2;  // detections with more bit errors are dropped (0..3)
 };
 
 /// Families libapriltag 3.3 ships, in the spelling `family` accepts.

@@ -1,0 +1,201 @@
+#include "samfov/perception/apriltag_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h10.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagCircle21h7.h>
+#include <apriltag/tagCircle49h12.h>
+#include <apriltag/tagCustom48h12.h>
+#include <apriltag/tagStandard41h12.h>
+#include <apriltag/tagStandard52h13.h>
+
+#include "samfov/core/error.hpp"
+
+namespace samfov {
+namespace {
+
+struct FamilyEntry {
+  const char* name;
+  apriltag_family_t* (*create)();
+  void (*destroy)(apriltag_family_t*);
+};
+
+const FamilyEntry kFamilies[] = {
+    {"tag36h11", tag36h11_create, tag36h11_destroy},
+    {"tag36h10", tag36h10_create, tag36h10_destroy},
+    {"tag25h9", tag25h9_create, tag25h9_destroy},
+    {"tag16h5", tag16h5_create, tag16h5_destroy},
+    {"tagCircle21h7", tagCircle21h7_create, tagCircle21h7_destroy},
+    {"tagCircle49h12", tagCircle49h12_create, tagCircle49h12_destroy},
+    {"tagCustom48h12", tagCustom48h12_create, tagCustom48h12_destroy},
+    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
+    {"tagStandard52h13", tagStandard52h13_create, tagStandard52h13_destroy},
+};
+
+const FamilyEntry* findFamily(const std::string& name) {
+  for (const FamilyEntry& entry : kFamilies) {
+    if (name == entry.name) return &entry;
+  }
+  return nullptr;
+}
+
+void validate(const AprilTagParams& p) {
+  const FamilyEntry* family = findFamily(p.family);
+  if (family == nullptr) {
+    std::string names;
+    for (const FamilyEntry& entry : kFamilies)
+      names += std::string(names.empty() ? "" : ", ") + entry.name;
+    throw Error("apriltag",
+                "family: unsupported '" + p.family + "' (expected one of " + names + ")");
+  }
+  if (!std::isfinite(p.decimate) || p.decimate < 1.0 || p.decimate > 16.0) {
+    throw Error("apriltag",
+                "decimate: expected a number in [1, 16], got " + std::to_string(p.decimate));
+  }
+  if (!std::isfinite(p.sigma) || p.sigma < 0.0 || p.sigma > 20.0) {
+    throw Error("apriltag", "sigma: expected a number in [0, 20], got " + std::to_string(p.sigma));
+  }
+  if (p.threads < 1 || p.threads > 64) {
+    throw Error("apriltag",
+                "threads: expected an integer in [1, 64], got " + std::to_string(p.threads));
+  }
+  if (!std::isfinite(p.decode_sharpening) || p.decode_sharpening < 0.0 ||
+      p.decode_sharpening > 10.0) {
+    throw Error("apriltag", "decode_sharpening: expected a number in [0, 10]");
+  }
+  // libapriltag builds a quick-decode table that grows combinatorially with the bits corrected.
+  if (p.max_hamming < 0 || p.max_hamming > 3) {
+    throw Error("apriltag",
+                "max_hamming: expected an integer in [0, 3], got " + std::to_string(p.max_hamming));
+  }
+}
+
+bool detectionLess(const TagDetection& a, const TagDetection& b) {
+  if (a.id != b.id) return a.id < b.id;
+  for (int k = 0; k < 4; ++k) {
+    if (a.corners[k].x() != b.corners[k].x()) return a.corners[k].x() < b.corners[k].x();
+    if (a.corners[k].y() != b.corners[k].y()) return a.corners[k].y() < b.corners[k].y();
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<std::string> supportedAprilTagFamilies() {
+  std::vector<std::string> names;
+  for (const FamilyEntry& entry : kFamilies) names.emplace_back(entry.name);
+  return names;
+}
+
+struct AprilTagDetector::Impl {
+  AprilTagParams params;
+  const FamilyEntry* entry = nullptr;
+  apriltag_family_t* family = nullptr;
+  apriltag_detector_t* detector = nullptr;
+  std::vector<std::uint8_t> scratch;  // copy of the input when libapriltag would blur it in place
+
+  ~Impl() {
+    if (detector != nullptr) apriltag_detector_destroy(detector);
+    if (family != nullptr) entry->destroy(family);
+  }
+
+  std::vector<TagDetection> run(const std::uint8_t* data, int width, int height, int stride,
+                                double offset_x, double offset_y) {
+    std::vector<TagDetection> out;
+    if (data == nullptr || width <= 0 || height <= 0 || stride < width) return out;
+    // libapriltag's fixed-point points limit images to < 32768 pixels per side; its decimation
+    // needs a few pixels.
+    if (width >= 32768 || height >= 32768 || width < 8 || height < 8) return out;
+    const std::uint8_t* pixels = data;
+    int pixel_stride = stride;
+    // With quad_decimate <= 1 and a blur, libapriltag filters the caller's buffer in place.
+    if (params.sigma > 0.0 && params.decimate <= 1.0) {
+      scratch.resize(static_cast<std::size_t>(width) * height);
+      for (int r = 0; r < height; ++r) {
+        std::memcpy(&scratch[static_cast<std::size_t>(r) * width],
+                    data + static_cast<std::size_t>(r) * stride, width);
+      }
+      pixels = scratch.data();
+      pixel_stride = width;
+    }
+    image_u8_t image{width, height, pixel_stride, const_cast<std::uint8_t*>(pixels)};
+    zarray_t* detections = apriltag_detector_detect(detector, &image);
+    const double shift = kLibApriltagPixelOffset;
+    for (int i = 0; i < zarray_size(detections); ++i) {
+      apriltag_detection_t* det = nullptr;
+      zarray_get(detections, i, &det);
+      if (det->hamming > params.max_hamming) continue;
+      TagDetection d;
+      d.id = det->id;
+      d.hamming = det->hamming;
+      d.decision_margin = det->decision_margin;
+      for (int k = 0; k < 4; ++k) {
+        d.corners[k] = {det->p[k][0] - shift + offset_x, det->p[k][1] - shift + offset_y};
+      }
+      d.center = {det->c[0] - shift + offset_x, det->c[1] - shift + offset_y};
+      Eigen::Matrix3d H;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) H(r, c) = MATD_EL(det->H, r, c);
+      }
+      Eigen::Matrix3d to_output = Eigen::Matrix3d::Identity();
+      to_output(0, 2) = offset_x - shift;
+      to_output(1, 2) = offset_y - shift;
+      d.H = to_output * H;
+      out.push_back(d);
+    }
+    apriltag_detections_destroy(detections);
+    std::sort(out.begin(), out.end(), detectionLess);
+    return out;
+  }
+};
+
+AprilTagDetector::AprilTagDetector(const AprilTagParams& params) : impl_(std::make_unique<Impl>()) {
+  validate(params);
+  impl_->params = params;
+  impl_->entry = findFamily(params.family);
+  impl_->family = impl_->entry->create();
+  impl_->detector = apriltag_detector_create();
+  if (impl_->family == nullptr || impl_->detector == nullptr) {
+    throw Error("apriltag", "family: could not create '" + params.family + "'");
+  }
+  apriltag_detector_add_family_bits(impl_->detector, impl_->family, params.max_hamming);
+  impl_->detector->quad_decimate = static_cast<float>(params.decimate);
+  impl_->detector->quad_sigma = static_cast<float>(params.sigma);
+  impl_->detector->nthreads = params.threads;
+  impl_->detector->refine_edges = params.refine_edges;
+  impl_->detector->decode_sharpening = params.decode_sharpening;
+}
+
+AprilTagDetector::~AprilTagDetector() = default;
+AprilTagDetector::AprilTagDetector(AprilTagDetector&&) noexcept = default;
+AprilTagDetector& AprilTagDetector::operator=(AprilTagDetector&&) noexcept = default;
+
+const AprilTagParams& AprilTagDetector::params() const { return impl_->params; }
+
+std::vector<TagDetection> AprilTagDetector::detect(const GrayImageView& image) {
+  return impl_->run(image.data, image.width, image.height, image.stride, 0.0, 0.0);
+}
+
+std::vector<TagDetection> AprilTagDetector::detectInRegion(const GrayImageView& image, int x0,
+                                                           int y0, int w, int h) {
+  if (image.data == nullptr || image.width <= 0 || image.height <= 0) return {};
+  const int align = std::max(1, static_cast<int>(std::lround(4.0 * impl_->params.decimate)));
+  int x1 = std::min(image.width, x0 + w);
+  int y1 = std::min(image.height, y0 + h);
+  x0 = std::max(0, x0);
+  y0 = std::max(0, y0);
+  x0 -= x0 % align;
+  y0 -= y0 % align;
+  if (x1 <= x0 || y1 <= y0) return {};
+  const std::uint8_t* origin = image.data + static_cast<std::size_t>(y0) * image.stride + x0;
+  return impl_->run(origin, x1 - x0, y1 - y0, image.stride, x0, y0);
+}
+
+}  // namespace samfov
