@@ -56,9 +56,11 @@ class ChainBuilder {
     model_.root_link = root->name;
     visit(*root, -1, Eigen::Isometry3d::Identity());
     if (num_bodies_ != kDof) {
-      throw Error(file_, "expected " + std::to_string(kDof) +
-                             " revolute joints in one chain (base yaw + 7 arm joints), found " +
-                             std::to_string(num_bodies_));
+      std::string found;
+      for (int i = 0; i < num_bodies_; ++i) found += " " + model_.bodies[i].joint_name;
+      throw Error(file_, "<joint type=\"revolute\">: expected " + std::to_string(kDof) +
+                             " in one chain (base yaw + 7 arm joints), found " +
+                             std::to_string(num_bodies_) + (found.empty() ? "" : ":" + found));
     }
     for (int i = 0; i < kDof; ++i) {
       if (!has_inertial_[i]) {
@@ -170,16 +172,37 @@ class ChainBuilder {
   std::array<bool, kDof> has_inertial_{};
 };
 
+// Keeps the first error urdfdom logs, on one line.
+class UrdfdomMessages : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
+           int /*line*/) override {
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_ERROR || !first_error.empty()) return;
+    first_error = text;
+    for (char& c : first_error) {
+      if (c == '\n' || c == '\r') c = ' ';
+    }
+  }
+  std::string first_error;
+};
+
 }  // namespace
 
 RobotModel loadUrdfString(const std::string& xml, const std::string& name) {
-  // urdfdom reports its parse errors through console_bridge; keep them on stderr but make our
-  // own one-line error the one that names the file.
-  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  // urdfdom reports why a parse failed (e.g. "Joint [a2] is of type REVOLUTE but it does not
+  // specify limits") only through console_bridge. Collect that instead of printing it, so the one
+  // error line names the file and the element.
+  UrdfdomMessages messages;
+  const console_bridge::LogLevel previous_level = console_bridge::getLogLevel();
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+  console_bridge::useOutputHandler(&messages);
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
+  console_bridge::restorePreviousOutputHandler();
+  console_bridge::setLogLevel(previous_level);
   if (!urdf) {
-    throw Error(name, "malformed URDF (urdfdom could not parse it: check the XML and that every "
-                      "link and joint is complete)");
+    throw Error(name, "malformed URDF: " + (messages.first_error.empty()
+                                                ? std::string("urdfdom could not parse it")
+                                                : messages.first_error));
   }
   return ChainBuilder(*urdf, name).build();
 }
