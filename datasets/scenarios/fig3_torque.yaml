@@ -1,0 +1,9 @@
+# Paper Fig. 3: torque-controlled base, nominal model, 50 deg base-yaw step at 1 s; the tool tip is held.
+description: "Paper Fig. 3: torque-controlled base, nominal model, 50 deg base-yaw step at 1 s; the tool tip is held."
+mode: torque
+controller: hierarchical
+duration_s: 8.0
+initial_q_deg: [0, 0, -20, 0, 40, 0, 60, 0]   # bent: the straight-hanging arm is singular
+base_yaw_target_deg: 50
+yaw_step_at_s: 1.0
+log_decimation: 5

@@ -1,0 +1,9 @@
+# Fig. 3 step with the naive baseline (EE impedance + joint-space yaw PD, no null-space projection).
+description: "Fig. 3 step with the naive baseline (EE impedance + joint-space yaw PD, no null-space projection)."
+mode: torque
+controller: naive
+duration_s: 8.0
+initial_q_deg: [0, 0, -20, 0, 40, 0, 60, 0]   # bent: the straight-hanging arm is singular
+base_yaw_target_deg: 50
+yaw_step_at_s: 1.0
+log_decimation: 5

@@ -1,0 +1,314 @@
+#include "samfov/mission/closed_loop_runner.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+
+#include "samfov/control/controller_gains_io.hpp"
+#include "samfov/control/hierarchical_controller.hpp"
+#include "samfov/control/naive_controller.hpp"
+#include "samfov/control/setpoint_shaper.hpp"
+#include "samfov/core/error.hpp"
+#include "samfov/mission/ee_trajectory.hpp"
+#include "samfov/mission/run_log.hpp"
+#include "samfov/model/kinematics.hpp"
+#include "samfov/model/urdf_loader.hpp"
+#include "samfov/sim/bullet_simulator.hpp"
+
+extern char** environ;
+
+namespace samfov::mission {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+std::string fmt(double value) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.6g", value);
+  return buffer;
+}
+
+/// The two controllers behind one face (the runner is the only place that knows both).
+class ControllerAdapter {
+ public:
+  ControllerAdapter(ControllerKind kind, const RobotModel& model, const ControllerGains& gains,
+                    BaseMode mode, double period) {
+    if (kind == ControllerKind::kHierarchical) {
+      hierarchical_.emplace(model, gains, mode, period);
+    } else {
+      naive_.emplace(model, gains, mode, period);
+    }
+  }
+  void reset(const RobotState& state) {
+    hierarchical_ ? hierarchical_->reset(state) : naive_->reset(state);
+  }
+  ControlStatus step(const RobotState& state, const TaskReferences& references,
+                     RobotCommand& command) {
+    return hierarchical_ ? hierarchical_->step(state, references, command)
+                         : naive_->step(state, references, command);
+  }
+  /// max |off-diagonal block of Lambda| / max |Lambda| of the last step; 0 for the naive one.
+  double lambdaRatio() const {
+    return hierarchical_ ? hierarchical_->lambdaOffDiagonalRatio() : 0.0;
+  }
+  bool hasLambda() const { return hierarchical_.has_value(); }
+
+ private:
+  std::optional<HierarchicalController> hierarchical_;
+  std::optional<NaiveController> naive_;
+};
+
+void checkInitialState(const Scenario& scenario, const RobotModel& model) {
+  const std::string where = scenario.source_file.empty() ? "scenario" : scenario.source_file;
+  for (int i = 0; i < kDof; ++i) {
+    const JointLimits& lim = model.bodies[i].limits;
+    const double q = scenario.initial_q[i];
+    if (q < lim.lower || q > lim.upper) {
+      throw Error(where + ": initial_q_deg[" + std::to_string(i) + "]",
+                  fmt(q * kRadToDeg) + " deg is outside the limits [" + fmt(lim.lower * kRadToDeg) +
+                      ", " + fmt(lim.upper * kRadToDeg) + "] deg of joint '" +
+                      model.bodies[i].joint_name + "'");
+    }
+  }
+}
+
+ControllerGains scenarioGains(const Scenario& scenario, const RunOptions& options,
+                              std::vector<std::string>& notes) {
+  ControllerGains gains;
+  std::string path = options.gains_path;
+  if (path.empty() && std::filesystem::exists(defaultControllerGainsPath())) {
+    path = defaultControllerGainsPath();
+  }
+  if (!path.empty()) {
+    gains = loadControllerGains(path);
+  } else {
+    notes.push_back("no controller gains file found; using the built-in ControllerGains defaults");
+  }
+  if (scenario.gains) gains = readControllerGains(*scenario.gains, gains);
+  // The scenario's admittance section (default: the paper's 7.2 and 64) always wins.
+  gains.admittance.inertia = scenario.admittance.inertia;
+  gains.admittance.damping = scenario.admittance.damping;
+  return gains;
+}
+
+SimParams simParams(const Scenario& scenario) {
+  SimParams params;
+  params.base_mode = scenario.mode;
+  params.q_noise_std_rad = scenario.noise.q_std_rad;
+  params.qd_noise_std_rad_s = scenario.noise.qd_std_rad_s;
+  params.noise_seed = scenario.noise.seed;
+  applyModelErrorFriction(scenario.model_error, params);
+  if (scenario.sim.substeps) params.substeps = *scenario.sim.substeps;
+  if (scenario.sim.base_rate_gain_Nms) params.base_rate_gain_Nms = *scenario.sim.base_rate_gain_Nms;
+  if (scenario.sim.base_torque_limit_Nm) {
+    params.base_torque_limit_Nm = *scenario.sim.base_torque_limit_Nm;
+  }
+  if (scenario.sim.link_damping) {
+    params.linear_damping = *scenario.sim.link_damping;
+    params.angular_damping = *scenario.sim.link_damping;
+  }
+  return params;
+}
+
+bool allFinite(const StepSample& s) {
+  return s.q.allFinite() && s.qd.allFinite() && s.tau.allFinite() && s.p_W_E.allFinite() &&
+         s.q_W_E.coeffs().allFinite() && std::isfinite(s.base_yaw_rate_ref) &&
+         std::isfinite(s.yaw_des);
+}
+
+}  // namespace
+
+std::string statusName(int code) {
+  if (code < 0 || code >= kControlStatusCount) return "unknown_" + std::to_string(code);
+  return toString(static_cast<ControlStatus>(code));
+}
+
+RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
+  RunResult result;
+  const RobotModel truth =
+      loadUrdf(options.urdf_path.empty() ? defaultUrdfPath() : options.urdf_path);
+  checkInitialState(scenario, truth);
+  const RobotModel controller_model = perturbModel(truth, scenario.model_error);
+  const ControllerGains gains = scenarioGains(scenario, options, result.notes);
+
+  BulletSimulator sim(truth, simParams(scenario));
+  sim.reset(scenario.initial_q);
+  const double dt = sim.period();
+  const long steps = std::lround(scenario.duration_s / dt);
+
+  ControllerAdapter controller(scenario.controller, controller_model, gains, scenario.mode, dt);
+  controller.reset(sim.read());
+
+  // References: hold the true initial tool-tip pose and yaw (the controller's kinematics equal
+  // the truth's; perturbModel changes only inertial parameters).
+  RobotData truth_data;
+  TaskReferences references = holdCurrentReferences(truth, truth_data, scenario.initial_q);
+  EeTrajectory ee_path(references.T_W_Ed);
+  if (scenario.ee_target) {
+    ee_path.plan(scenario.ee_target->T_W_target, scenario.ee_target->start_s,
+                 scenario.ee_target->duration_s);
+  }
+  YawReferenceGenerator yaw_reference(controller_model, gains.shaper);
+  yaw_reference.reset(scenario.initial_q);
+  const double yaw_initial = scenario.initial_q[0];
+  double yaw_target = yaw_initial;
+  bool yaw_step_applied = !scenario.base_yaw_target_rad.has_value();
+
+  // Clamp the target as the generator will (for the metrics and the notes).
+  if (scenario.base_yaw_target_rad) {
+    const YawRange range = followableYawRange(controller_model, scenario.initial_q,
+                                              gains.shaper.joint_limit_margin_rad);
+    yaw_target = std::clamp(*scenario.base_yaw_target_rad, range.lower, range.upper);
+    if (yaw_target != *scenario.base_yaw_target_rad) {
+      result.notes.push_back(
+          "base_yaw_target_deg " + fmt(*scenario.base_yaw_target_rad * kRadToDeg) + " clamped to " +
+          fmt(yaw_target * kRadToDeg) + " deg (what A1 can follow with its margin)");
+    }
+  }
+  result.yaw_target_used_rad = yaw_target;
+
+  MetricsConfig metrics_config;
+  metrics_config.yaw_step_at_s = scenario.yaw_step_at_s;
+  metrics_config.yaw_initial_rad = yaw_initial;
+  metrics_config.yaw_target_rad = yaw_target;
+  metrics_config.track_lambda = controller.hasLambda();
+  RunMetrics metrics(metrics_config);
+
+  std::unique_ptr<RunLogWriter> log;
+  if (!options.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.out_dir, ec);
+    if (ec) throw Error(options.out_dir, "cannot create the run folder: " + ec.message());
+    result.log_path = (std::filesystem::path(options.out_dir) / "log.csv").string();
+    result.summary_path = (std::filesystem::path(options.out_dir) / "summary.json").string();
+    log = std::make_unique<RunLogWriter>(result.log_path, scenario.log_decimation);
+  }
+
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point wall_start = Clock::now();
+  Clock::time_point last_progress = wall_start;
+  RobotCommand command;
+  StepSample sample;
+  bool sim_failed = false;
+  for (long k = 0; k < steps; ++k) {
+    const RobotState state = sim.read();
+    const double t = sim.time();
+    if (!yaw_step_applied && t >= scenario.yaw_step_at_s - 1e-9) {
+      yaw_reference.setTarget(*scenario.base_yaw_target_rad, state.q);
+      yaw_step_applied = true;
+    }
+    const ShapedReference yaw = k == 0 ? yaw_reference.current() : yaw_reference.advance(dt);
+    references.yaw_d = yaw.position;
+    references.yaw_rate_d = yaw.rate;
+    references.yaw_accel_d = yaw.accel;
+    if (scenario.ee_target) ee_path.evaluate(t, references);
+
+    const ControlStatus status = controller.step(state, references, command);
+    sim.write(command);
+
+    sample.t = t;
+    sample.q = sim.trueQ();
+    sample.qd = sim.trueQd();
+    sample.tau = command.tau;
+    forwardKinematics(truth, truth_data, sample.q);
+    const Eigen::Isometry3d T_W_E = framePose(truth, truth_data, truth.ee_frame);
+    sample.p_W_E = T_W_E.translation();
+    sample.q_W_E = Eigen::Quaterniond(T_W_E.linear());
+    sample.p_W_Ed = references.T_W_Ed.translation();
+    sample.q_W_Ed = Eigen::Quaterniond(references.T_W_Ed.linear());
+    sample.yaw_des = references.yaw_d;
+    sample.yaw_target = yaw_step_applied ? yaw_reference.target() : yaw_initial;
+    sample.base_yaw_rate_ref = command.base_yaw_rate_ref;
+    sample.status = static_cast<int>(status);
+    sample.lambda_offdiag_rel =
+        controller.hasLambda() && !isSafeFallback(status) ? controller.lambdaRatio() : 0.0;
+    sample.finite = allFinite(sample) && std::isfinite(sample.lambda_offdiag_rel);
+    metrics.add(sample);
+    if (log) log->add(sample);
+    if (options.on_step) options.on_step(sample);
+
+    sim.advance();
+    if (!sim.healthy()) {
+      sim_failed = true;
+      result.notes.push_back("the simulated state became non-finite at t = " + fmt(t) +
+                             " s; the run stopped");
+      break;
+    }
+    if (options.progress && (k & 255) == 0) {
+      const Clock::time_point now = Clock::now();
+      if (std::chrono::duration<double>(now - last_progress).count() >= options.progress_period_s) {
+        last_progress = now;
+        options.progress(t, scenario.duration_s,
+                         std::chrono::duration<double>(now - wall_start).count());
+      }
+    }
+  }
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  result.summary = metrics.summary(wall_s);
+  if (sim_failed) ++result.summary.nonfinite_count;
+  if (sim.nonfiniteCommandCount() > 0) {
+    result.notes.push_back(std::to_string(sim.nonfiniteCommandCount()) +
+                           " non-finite command entries were replaced by 0 by the simulator");
+  }
+
+  if (log) {
+    log->close();
+    result.log_rows = log->rowsWritten();
+    std::map<std::string, std::string> extra{
+        {"scenario", scenario.source_file},
+        {"description", scenario.description},
+        {"mode", toString(scenario.mode)},
+        {"controller", toString(scenario.controller)},
+        {"model_error", scenario.nominalModel() ? "nominal" : "perturbed"},
+    };
+    std::string notes;
+    for (const std::string& note : result.notes) notes += (notes.empty() ? "" : "; ") + note;
+    extra["notes"] = notes;
+    writeSummaryJson(result.summary_path, result.summary, statusName, extra);
+    // The gains and the scenario as used, so the folder reproduces the run.
+    std::ofstream gains_out((std::filesystem::path(options.out_dir) / "gains.yaml").string());
+    gains_out << controllerGainsToYaml(gains);
+    if (!scenario.source_file.empty() && std::filesystem::exists(scenario.source_file)) {
+      std::error_code ec;
+      std::filesystem::copy_file(scenario.source_file,
+                                 std::filesystem::path(options.out_dir) / "scenario.yaml",
+                                 std::filesystem::copy_options::overwrite_existing, ec);
+    }
+  }
+  return result;
+}
+
+std::string plotScriptPath() { return std::string(SAMFOV_TOOLS_DIR) + "/plot_sim.py"; }
+
+int runPlotScript(const std::string& out_dir, std::string* message) {
+  const std::string python = "/usr/bin/python3";
+  const std::string script = plotScriptPath();
+  std::vector<std::string> args{python, script, out_dir};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+    if (message) *message = "cannot start " + python;
+    return 127;
+  }
+  int wstatus = 0;
+  if (waitpid(pid, &wstatus, 0) < 0) {
+    if (message) *message = "waitpid failed";
+    return 127;
+  }
+  const int code = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128;
+  if (message) {
+    *message = code == 0 ? "plots written"
+                         : python + " " + script + " exited with " + std::to_string(code);
+  }
+  return code;
+}
+
+}  // namespace samfov::mission

@@ -1,0 +1,177 @@
+#include "samfov/mission/scenario.hpp"
+
+#include <cmath>
+
+#include "samfov/core/error.hpp"
+#include "samfov/core/rotation.hpp"
+
+namespace samfov::mission {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+double positive(const yaml::Node& node, double fallback, const std::string& key) {
+  if (!node.has(key)) return fallback;
+  const double value = node[key].asDouble();
+  if (!(value > 0.0)) node[key].fail("expected a positive number, got " + std::to_string(value));
+  return value;
+}
+
+double nonNegative(const yaml::Node& node, double fallback, const std::string& key) {
+  if (!node.has(key)) return fallback;
+  const double value = node[key].asDouble();
+  if (value < 0.0) node[key].fail("expected a number >= 0, got " + std::to_string(value));
+  return value;
+}
+
+std::uint64_t seedValue(const yaml::Node& node, std::uint64_t fallback, const std::string& key) {
+  if (!node.has(key)) return fallback;
+  const int value = node[key].asInt();
+  if (value < 0) node[key].fail("expected an integer >= 0");
+  return static_cast<std::uint64_t>(value);
+}
+
+}  // namespace
+
+bool Scenario::nominalModel() const {
+  const ModelError& e = model_error;
+  return e.mass_scale == 1.0 && e.inertia_scale == 1.0 && e.com_offset_m.isZero(0.0) &&
+         e.com_offset_random_m == 0.0 && e.friction == 0.0 && e.viscous_friction == 0.0;
+}
+
+VectorN Scenario::defaultInitialQ() {
+  VectorN q;
+  q << 0.0, 0.0, -20.0, 0.0, 40.0, 0.0, 60.0, 0.0;
+  return q * kDegToRad;
+}
+
+double Scenario::yawStepRad() const {
+  return base_yaw_target_rad ? *base_yaw_target_rad - initial_q[0] : 0.0;
+}
+
+const char* toString(BaseMode mode) { return mode == BaseMode::kTorque ? "torque" : "admittance"; }
+
+const char* toString(ControllerKind kind) {
+  return kind == ControllerKind::kHierarchical ? "hierarchical" : "naive";
+}
+
+Scenario parseScenario(const yaml::Node& root) {
+  Scenario s;
+  s.source_file = root.file;
+  if (!root.isMap()) root.fail("expected a map of scenario keys");
+  root.requireOnlyKeys({"description", "mode", "controller", "duration_s", "initial_q_deg",
+                        "base_yaw_target_deg", "yaw_step_at_s", "ee_target", "admittance", "gains",
+                        "model_error", "noise", "sim", "log_decimation"});
+
+  s.description = root.getString("description", "");
+
+  const std::string mode = root.getString("mode", "torque");
+  if (mode == "torque") {
+    s.mode = BaseMode::kTorque;
+  } else if (mode == "admittance") {
+    s.mode = BaseMode::kVelocity;
+  } else {
+    root["mode"].fail("expected 'torque' or 'admittance', got '" + mode + "'");
+  }
+
+  const std::string controller = root.getString("controller", "hierarchical");
+  if (controller == "hierarchical") {
+    s.controller = ControllerKind::kHierarchical;
+  } else if (controller == "naive") {
+    s.controller = ControllerKind::kNaive;
+  } else {
+    root["controller"].fail("expected 'hierarchical' or 'naive', got '" + controller + "'");
+  }
+
+  s.duration_s = positive(root, s.duration_s, "duration_s");
+  if (s.duration_s > 3600.0) root["duration_s"].fail("expected at most 3600 s");
+
+  if (root.has("initial_q_deg")) {
+    const std::vector<double> q_deg = root["initial_q_deg"].asDoubles(kDof);
+    for (int i = 0; i < kDof; ++i) s.initial_q[i] = q_deg[i] * kDegToRad;
+  }
+
+  if (root.has("base_yaw_target_deg")) {
+    s.base_yaw_target_rad = root["base_yaw_target_deg"].asDouble() * kDegToRad;
+  }
+  s.yaw_step_at_s = nonNegative(root, s.yaw_step_at_s, "yaw_step_at_s");
+  if (s.yaw_step_at_s >= s.duration_s) {
+    root.has("yaw_step_at_s") ? root["yaw_step_at_s"].fail("expected less than duration_s")
+                              : root.fail("duration_s must exceed yaw_step_at_s (default 1.0 s)");
+  }
+
+  if (root.has("ee_target")) {
+    const yaml::Node target = root["ee_target"];
+    target.requireOnlyKeys({"xyz", "rpy_deg", "start_s", "duration_s"});
+    EeTargetSpec spec;
+    const Eigen::Vector3d xyz = target["xyz"].asVector3();
+    if (!target.has("rpy_deg")) target.fail("missing rpy_deg (orientation of the EE target)");
+    const Eigen::Vector3d rpy = target["rpy_deg"].asVector3() * kDegToRad;
+    spec.T_W_target = makePose(rotationFromRpy(rpy.x(), rpy.y(), rpy.z()), xyz);
+    spec.start_s = nonNegative(target, spec.start_s, "start_s");
+    spec.duration_s = positive(target, spec.duration_s, "duration_s");
+    s.ee_target = spec;
+  }
+
+  if (root.has("admittance")) {
+    const yaml::Node adm = root["admittance"];
+    adm.requireOnlyKeys({"M", "D"});
+    s.admittance.inertia = positive(adm, s.admittance.inertia, "M");
+    s.admittance.damping = nonNegative(adm, s.admittance.damping, "D");
+  }
+
+  if (root.has("gains")) {
+    const yaml::Node gains = root["gains"];
+    if (!gains.isMap()) gains.fail("expected a map of controller gains");
+    s.gains = gains;
+  }
+
+  if (root.has("model_error")) {
+    const yaml::Node err = root["model_error"];
+    err.requireOnlyKeys({"mass_scale", "inertia_scale", "com_offset_m", "com_offset_random_m",
+                         "friction", "viscous_friction", "seed"});
+    s.model_error.mass_scale = positive(err, 1.0, "mass_scale");
+    s.model_error.inertia_scale = positive(err, 1.0, "inertia_scale");
+    if (err.has("com_offset_m")) s.model_error.com_offset_m = err["com_offset_m"].asVector3();
+    s.model_error.com_offset_random_m = nonNegative(err, 0.0, "com_offset_random_m");
+    s.model_error.friction = nonNegative(err, 0.0, "friction");
+    s.model_error.viscous_friction = nonNegative(err, 0.0, "viscous_friction");
+    s.model_error.seed = seedValue(err, 0, "seed");
+  }
+
+  if (root.has("noise")) {
+    const yaml::Node noise = root["noise"];
+    noise.requireOnlyKeys({"q_std_rad", "qd_std_rad_s", "seed"});
+    s.noise.q_std_rad = nonNegative(noise, 0.0, "q_std_rad");
+    s.noise.qd_std_rad_s = nonNegative(noise, 0.0, "qd_std_rad_s");
+    s.noise.seed = seedValue(noise, s.noise.seed, "seed");
+  }
+
+  if (root.has("sim")) {
+    const yaml::Node sim = root["sim"];
+    sim.requireOnlyKeys({"substeps", "base_rate_gain_Nms", "base_torque_limit_Nm", "link_damping"});
+    if (sim.has("substeps")) {
+      s.sim.substeps = sim["substeps"].asInt();
+      if (*s.sim.substeps < 1 || *s.sim.substeps > 1000) {
+        sim["substeps"].fail("expected an integer in [1, 1000]");
+      }
+    }
+    if (sim.has("base_rate_gain_Nms")) {
+      s.sim.base_rate_gain_Nms = positive(sim, 0.0, "base_rate_gain_Nms");
+    }
+    if (sim.has("base_torque_limit_Nm")) {
+      s.sim.base_torque_limit_Nm = positive(sim, 0.0, "base_torque_limit_Nm");
+    }
+    if (sim.has("link_damping")) s.sim.link_damping = nonNegative(sim, 0.0, "link_damping");
+  }
+
+  if (root.has("log_decimation")) {
+    s.log_decimation = root["log_decimation"].asInt();
+    if (s.log_decimation < 1) root["log_decimation"].fail("expected an integer >= 1");
+  }
+  return s;
+}
+
+Scenario loadScenario(const std::string& path) { return parseScenario(yaml::loadFile(path)); }
+
+}  // namespace samfov::mission

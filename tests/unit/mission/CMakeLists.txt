@@ -1,0 +1,3 @@
+samfov_add_test(test_mission_unit
+  SOURCES test_scenario.cpp test_run_log.cpp test_run_metrics.cpp test_ee_trajectory.cpp
+  DEPS samfov::mission samfov::core)
