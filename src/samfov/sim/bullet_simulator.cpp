@@ -7,6 +7,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLink.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -32,6 +33,9 @@ Eigen::Vector3d toEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(
 btQuaternion toBt(const Eigen::Matrix3d& R) {
   const Eigen::Quaterniond q(R);
   return btQuaternion(q.x(), q.y(), q.z(), q.w());
+}
+btTransform toBt(const Eigen::Isometry3d& T) {
+  return btTransform(toBt(Eigen::Matrix3d(T.linear())), toBt(Eigen::Vector3d(T.translation())));
 }
 
 // Bullet wants each link's frame at its COM, along the principal axes of its inertia. Returns
@@ -106,6 +110,8 @@ struct BulletSimulator::Impl {
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btMultiBody> body;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> friction_motors;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
 
   VectorN coulomb = VectorN::Zero();
   VectorN viscous = VectorN::Zero();
@@ -142,6 +148,7 @@ struct BulletSimulator::Impl {
   ~Impl() {
     if (world) {
       for (auto& motor : friction_motors) world->removeMultiBodyConstraint(motor.get());
+      for (auto& collider : colliders) world->removeCollisionObject(collider.get());
       if (body) world->removeMultiBody(body.get());
     }
   }
@@ -199,6 +206,7 @@ struct BulletSimulator::Impl {
     body->setUseGyroTerm(true);
     body->setCanSleep(false);
     world->addMultiBody(body.get());
+    addLinkColliders();
 
     for (int i = 0; i < kDof; ++i) {
       if (coulomb[i] <= 0.0) continue;
@@ -208,11 +216,51 @@ struct BulletSimulator::Impl {
     }
   }
 
+  // Every link carries its capsules (models/README: a URDF cylinder is a capsule) as a compound
+  // shape in its COM frame, or a 1 cm sphere when it has none. Bullet's constraint solver finds a
+  // multibody's constraints (here the friction motors) through its colliders' simulation
+  // island, so the colliders exist even without self-collision. Filter: the links are in their
+  // own group; with self_collision they collide with each other except parent/child pairs
+  // (Bullet's btMultiBodyLinkCollider rule, disableParentCollision); otherwise with nothing.
+  void addLinkColliders() {
+    constexpr int kRobotGroup = 1 << 6;  // past Bullet's predefined filter groups
+    const int mask = params.self_collision ? kRobotGroup : 0;
+    for (int i = 0; i < kDof; ++i) {
+      Eigen::Isometry3d T_link_body = Eigen::Isometry3d::Identity();
+      T_link_body.linear() = R_body_link[i].transpose();
+      T_link_body.translation() = -(R_body_link[i].transpose() * model.bodies[i].com);
+      auto compound = std::make_unique<btCompoundShape>();
+      for (const Capsule& capsule : model.capsules) {
+        if (capsule.body != i) continue;
+        auto shape = std::make_unique<btCapsuleShapeZ>(capsule.radius, capsule.length);
+        const Eigen::Isometry3d T_link_capsule = T_link_body * capsule.T_body_capsule;
+        compound->addChildShape(toBt(T_link_capsule), shape.get());
+        shapes.push_back(std::move(shape));
+      }
+      if (compound->getNumChildShapes() == 0) {
+        auto sphere = std::make_unique<btSphereShape>(0.01);
+        compound->addChildShape(btTransform::getIdentity(), sphere.get());
+        shapes.push_back(std::move(sphere));
+      }
+      auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), i);
+      collider->setCollisionShape(compound.get());
+      collider->setActivationState(DISABLE_DEACTIVATION);
+      shapes.push_back(std::move(compound));
+      world->addCollisionObject(collider.get(), kRobotGroup, mask);
+      body->getLink(i).m_collider = collider.get();
+      colliders.push_back(std::move(collider));
+    }
+  }
+
   void setState(const VectorN& q0, const VectorN& qd0) {
     for (int i = 0; i < kDof; ++i) {
       body->setJointPos(i, q0[i]);
       body->setJointVel(i, qd0[i]);
     }
+    btAlignedObjectArray<btQuaternion> world_to_local;
+    btAlignedObjectArray<btVector3> local_origin;
+    body->forwardKinematics(world_to_local, local_origin);
+    body->updateCollisionObjectWorldTransforms(world_to_local, local_origin);
     readState();
   }
 
