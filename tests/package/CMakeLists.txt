@@ -1,0 +1,11 @@
+# find_package(samfov) works after `cmake --install`: install this build tree into a temporary
+# prefix, then configure, build and run the consumer project in consumer/ against that prefix.
+add_test(NAME package_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DSAMFOV_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_package_test.cmake)
+set_tests_properties(package_find_package PROPERTIES LABELS package TIMEOUT 300)
