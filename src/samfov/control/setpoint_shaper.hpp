@@ -62,7 +62,8 @@ class YawReferenceGenerator {
   YawReferenceGenerator(const RobotModel& model, const ShaperGains& gains = ShaperGains{});
   /// Holds the current yaw q[0] at rest.
   void reset(const VectorN& q);
-  /// Clamps the target to followableYawRange(q) and re-plans; returns the clamped target.
+  /// Clamps the target to followableYawRange(q) and re-plans (only when the request changed or
+  /// the clamp moved it by more than 1e-3 rad); returns the target the shaper now heads to.
   double setTarget(double yaw_target, const VectorN& q);
   ShapedReference advance(double dt) { return shaper_.advance(dt); }
   ShapedReference current() const { return shaper_.current(); }
@@ -75,6 +76,8 @@ class YawReferenceGenerator {
   double a1_per_yaw_;               // dq1/dq0 that keeps the arm still in W (-1 or +1)
   ShaperGains gains_;
   MinimumJerkShaper shaper_;
+  double last_request_ = 0.0;
+  static constexpr double kReplanTolerance = 1e-3;  // rad
 };
 
 }  // namespace samfov

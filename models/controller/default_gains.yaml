@@ -1,0 +1,34 @@
+# Default gains of samfov's hierarchical whole-body controller (samfov::control) and of the naive
+# baseline, which uses the same task gains. Read by loadControllerGains(); every key is optional
+# (a missing key keeps the built-in default, which equals the value below) and an unknown key is
+# an error. Units are SI unless the key says deg. Task-space vectors are linear first [v; w] in
+# the tool-tip frame E (stiffness diagonals in the desired frame Ed).
+ee:                        # task 1: SE(3) quaternion impedance of the tool tip, eq. (18)
+  K_P: [1000, 1000, 1000]  # N/m, translational stiffness (paper: ~1000)
+  K_O: [60, 60, 60]        # Nm/rad, rotational stiffness (paper: ~60)
+  # N s/m (3), N m s/rad (3): near critical for Lambda_1 at the default bent configuration
+  # q_deg = [0, 0, -20, 0, 40, 0, 60, 0] (translational Lambda ~ 3-5 kg, rotational ~ 0.05 kg m^2).
+  K_D: [120, 120, 120, 4, 4, 4]
+  feedforward: true        # Lambda_1 Vdot_ref + mu_11 V_ref (Dietrich & Ott 2020 tracking)
+yaw:                       # task 2: base-yaw regulation, eq. (19); damping acts on nu_2
+  K_O: 40                  # Nm/rad
+  K_D: 26                  # Nm s/rad (near critical for Lambda_2 ~ 4.2 kg m^2 in torque mode)
+  feedforward: true        # Lambda_2 yaw_accel_d + mu_22 nu_2,d of the shaped reference
+elbow:                     # task 3: damping of E1 (q[3]), eq. (20)
+  K_D: 3                   # Nm s/rad (paper: ~3)
+  limit_margin_deg: 10     # inside this distance to an E1 limit a spring pushes back
+  limit_stiffness: 50      # Nm/rad
+admittance:                # velocity-controlled base, eq. (21): M qdd_b,des + D qd_b,des = tau_b
+  M: 7.2                   # kg m^2 (paper)
+  D: 64                    # kg m^2/s (paper)
+safety:
+  safe_damping: [20, 10, 10, 5, 5, 3, 1, 1]  # Nm s/rad, safe command tau = g - D qd
+  rank_loss_threshold: 1.0e-6  # normalised conditioning of J_3^aug below which: safe command
+  damping_threshold: 1.0e-3    # below this the task inverses Lambda_i are damped
+  damping_max: 1.0e-2          # relative damping at zero conditioning
+  effort_scale: 1.0            # torque limits = effort_scale * URDF effort limits
+shaper:                    # minimum-jerk set-point shaping of the yaw reference
+  max_rate_deg_s: 28.64788975654116     # 0.5 rad/s
+  max_accel_deg_s2: 57.29577951308232   # 1.0 rad/s^2
+  min_duration_s: 0.5
+  joint_limit_margin_deg: 10  # A1 margin kept when clamping yaw targets
