@@ -1,0 +1,2 @@
+samfov_add_test(core_rotation_spatial_test SOURCES rotation_spatial_test.cpp DEPS samfov::core)
+samfov_add_test(core_io_test SOURCES io_test.cpp DEPS samfov::core)
