@@ -1,7 +1,12 @@
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
-find_package(apriltag REQUIRED)
+if(NOT TARGET apriltag::apriltag)
+  # apriltag's config fails when loaded a second time; load it once and make it global so that
+  # tests and calibration link it too.
+  find_package(apriltag REQUIRED)
+  set_target_properties(apriltag::apriltag PROPERTIES IMPORTED_GLOBAL TRUE)
+endif()
 find_package(Ceres REQUIRED)
 samfov_add_module(perception
-  SOURCES camera_model.cpp camera_io.cpp apriltag_detector.cpp tag_pose.cpp
+  SOURCES camera_model.cpp camera_io.cpp apriltag_detector.cpp tag_pose.cpp image_io.cpp
   DEPS samfov::model
   PRIVATE_DEPS ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres)

@@ -1,6 +1,8 @@
 #include "samfov/perception/tag_pose.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <vector>
 
 #include <apriltag/apriltag.h>
@@ -85,7 +87,12 @@ TagPose estimateTagPoseApriltag(const CameraModel& cam, const TagDetection& dete
   if (!(tag_size_m > 0.0)) return out;
   // Rebuild a detection in libapriltag's pixel convention.
   apriltag_detection_t det{};
-  matd_t* H = matd_create(3, 3);
+  // libapriltag.so exports none of the matd_* helpers; a matd_t is a header followed by its
+  // row-major data, released with free() (as matd_destroy does).
+  matd_t* H = static_cast<matd_t*>(std::calloc(1, sizeof(matd_t) + 9 * sizeof(double)));
+  if (H == nullptr) return out;
+  H->nrows = 3;
+  H->ncols = 3;
   const Eigen::Matrix3d H_lib = [&] {
     Eigen::Matrix3d shift = Eigen::Matrix3d::Identity();
     shift(0, 2) = kLibApriltagPixelOffset;
@@ -110,14 +117,18 @@ TagPose estimateTagPoseApriltag(const CameraModel& cam, const TagDetection& dete
                                  cam.cy + kLibApriltagPixelOffset};
   apriltag_pose_t pose{nullptr, nullptr};
   estimate_tag_pose(&info, &pose);
-  matd_destroy(H);
-  if (pose.R == nullptr || pose.t == nullptr) return out;
+  std::free(H);
+  if (pose.R == nullptr || pose.t == nullptr) {
+    std::free(pose.R);
+    std::free(pose.t);
+    return out;
+  }
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) out.T_C_tag.linear()(r, c) = MATD_EL(pose.R, r, c);
     out.T_C_tag.translation()(r) = MATD_EL(pose.t, r, 0);
   }
-  matd_destroy(pose.R);
-  matd_destroy(pose.t);
+  std::free(pose.R);
+  std::free(pose.t);
   out.reprojection_rms_px = tagReprojectionRms(cam, detection.corners, tag_size_m, out.T_C_tag);
   out.alternative_rms_px = out.reprojection_rms_px;
   out.valid = out.T_C_tag.matrix().allFinite();

@@ -1,0 +1,225 @@
+// AprilTag detection and tag poses against other projects' published ground truth
+// (datasets/third_party, see their README.md).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "samfov/core/rotation.hpp"
+#include "samfov/perception/apriltag_detector.hpp"
+#include "samfov/perception/image_io.hpp"
+#include "samfov/perception/tag_pose.hpp"
+
+namespace samfov {
+namespace {
+
+const std::string kData = std::string(SAMFOV_SOURCE_DIR) + "/datasets/third_party/";
+
+using Corners = std::array<Eigen::Vector2d, 4>;
+
+Corners toLibApriltagConvention(const Corners& c) {
+  Corners out;
+  for (int k = 0; k < 4; ++k) out[k] = c[k] + Eigen::Vector2d::Constant(kLibApriltagPixelOffset);
+  return out;
+}
+
+double maxCornerDistance(const Corners& a, const Corners& b) {
+  double d = 0.0;
+  for (int k = 0; k < 4; ++k) d = std::max(d, (a[k] - b[k]).norm());
+  return d;
+}
+
+TEST(AprilTagRealData, SwarmathonAll47DetectionsMatchWithinPoint2Px) {
+  const char* names[] = {"33369213973_9d9bb4cc96_c", "34085369442_304b6bafd9_c",
+                         "34139872896_defdb2f8d9_c"};
+  AprilTagParams params;
+  params.decimate = 1.0;
+  params.refine_edges = false;
+  AprilTagDetector detector(params);
+  int total_expected = 0, total_matched = 0;
+  double worst = 0.0;
+  for (const char* name : names) {
+    const std::string base = kData + "apriltag-swarmathon/" + name;
+    std::vector<Corners> expected;
+    std::ifstream file(base + ".txt");
+    ASSERT_TRUE(file) << base;
+    std::string line;
+    while (std::getline(file, line)) {
+      if (line.empty()) continue;
+      for (char& ch : line) {
+        if (ch == ',' || ch == '(' || ch == ')') ch = ' ';
+      }
+      std::istringstream in(line);
+      int id = -1;
+      Corners c;
+      in >> id;
+      for (auto& p : c) in >> p.x() >> p.y();
+      ASSERT_TRUE(in) << line;
+      EXPECT_EQ(id, 0);
+      expected.push_back(c);
+    }
+    const GrayImage image = loadGrayImage(base + ".jpg");
+    const auto detections = detector.detect(image.view());
+    EXPECT_EQ(detections.size(), expected.size()) << name;
+    std::vector<bool> used(detections.size(), false);
+    for (const Corners& e : expected) {
+      double best = 1e9;
+      int best_index = -1;
+      for (std::size_t i = 0; i < detections.size(); ++i) {
+        if (used[i] || detections[i].id != 0) continue;
+        const double d = maxCornerDistance(toLibApriltagConvention(detections[i].corners), e);
+        if (d < best) {
+          best = d;
+          best_index = static_cast<int>(i);
+        }
+      }
+      ++total_expected;
+      if (best_index >= 0 && best < 0.2) {
+        used[best_index] = true;
+        ++total_matched;
+      }
+      if (best_index >= 0) worst = std::max(worst, best);
+      EXPECT_LT(best, 0.2) << name;
+    }
+  }
+  EXPECT_EQ(total_expected, 47);
+  EXPECT_EQ(total_matched, 47);
+  std::printf("[swarmathon] %d/%d detections matched, worst corner deviation %.4f px\n",
+              total_matched, total_expected, worst);
+}
+
+struct VispTag {
+  int id;
+  Corners corners_lib;  // libapriltag convention, (u, v)
+  Eigen::Isometry3d T_C_visp;
+};
+
+std::map<int, VispTag> loadVispGroundTruth() {
+  std::map<int, VispTag> tags;
+  std::ifstream det(kData + "visp-apriltag/ground_truth_detection.txt");
+  std::string header;
+  while (det >> header) {
+    const int id = std::stoi(header.substr(header.rfind('_') + 1));
+    VispTag& tag = tags[id];
+    tag.id = id;
+    for (auto& p : tag.corners_lib) det >> p.y() >> p.x();  // row first: v u
+  }
+  std::ifstream pose(kData + "visp-apriltag/ground_truth_pose.txt");
+  while (pose >> header) {
+    const int id = std::stoi(header.substr(header.rfind('_') + 1));
+    Eigen::Vector3d t, tu;
+    pose >> t.x() >> t.y() >> t.z() >> tu.x() >> tu.y() >> tu.z();
+    tags[id].T_C_visp = makePose(rotationFromThetaU(tu), t);
+  }
+  return tags;
+}
+
+TEST(AprilTagRealData, VispTwelveTagsCornersAndPoses) {
+  const auto truth = loadVispGroundTruth();
+  ASSERT_EQ(truth.size(), 12u);
+  CameraModel cam;
+  cam.width = 640;
+  cam.height = 480;
+  cam.fx = 615.1674805;
+  cam.fy = 615.1675415;
+  cam.cx = 312.1889954;
+  cam.cy = 243.4373779;
+  const double size = 0.053;
+  AprilTagParams params;
+  params.decimate = 1.0;
+  AprilTagDetector detector(params);
+  const GrayImage image = loadGrayImage(kData + "visp-apriltag/AprilTag.png");
+  const auto detections = detector.detect(image.view());
+  EXPECT_EQ(detections.size(), 12u);
+  double worst_corner = 0.0, worst_t = 0.0, worst_r = 0.0, worst_t_lib = 0.0, worst_r_lib = 0.0;
+  int found = 0;
+  for (const TagDetection& d : detections) {
+    const auto it = truth.find(d.id);
+    ASSERT_NE(it, truth.end()) << d.id;
+    ++found;
+    const double corner_error =
+        maxCornerDistance(toLibApriltagConvention(d.corners), it->second.corners_lib);
+    worst_corner = std::max(worst_corner, corner_error);
+    EXPECT_LT(corner_error, 0.5) << d.id;
+    const TagPose pose = estimateTagPoseIppe(cam, d.corners, size);
+    ASSERT_TRUE(pose.valid);
+    const Eigen::Isometry3d T_C_visp = vispTagFrameFromApriltag(pose.T_C_tag);
+    const double t_err = (T_C_visp.translation() - it->second.T_C_visp.translation()).norm();
+    const double r_err =
+        rotationAngle(T_C_visp.linear().transpose() * it->second.T_C_visp.linear());
+    EXPECT_LT(t_err, 0.005) << d.id;
+    EXPECT_LT(r_err, 0.3 * M_PI / 180.0) << d.id;
+    worst_t = std::max(worst_t, t_err);
+    worst_r = std::max(worst_r, r_err);
+    const TagPose lib = estimateTagPoseApriltag(cam, d, size);
+    const Eigen::Isometry3d T_lib = vispTagFrameFromApriltag(lib.T_C_tag);
+    worst_t_lib =
+        std::max(worst_t_lib, (T_lib.translation() - it->second.T_C_visp.translation()).norm());
+    worst_r_lib = std::max(
+        worst_r_lib, rotationAngle(T_lib.linear().transpose() * it->second.T_C_visp.linear()));
+  }
+  EXPECT_EQ(found, 12);
+  std::printf(
+      "[visp-apriltag] %d/12 found, worst corner %.4f px; IPPE worst %.3f mm %.4f deg; "
+      "estimate_tag_pose worst %.3f mm %.4f deg\n",
+      found, worst_corner, 1e3 * worst_t, worst_r * 180 / M_PI, 1e3 * worst_t_lib,
+      worst_r_lib * 180 / M_PI);
+  EXPECT_LT(worst_t_lib, 0.005);
+}
+
+TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
+  CameraModel cam;
+  cam.width = 640;
+  cam.height = 480;
+  cam.fx = cam.fy = 700.0;
+  cam.cx = 320.0;
+  cam.cy = 240.0;
+  const std::string dir = kData + "visp-apriltag-benchmark-640x480/";
+  AprilTagParams params;
+  params.decimate = 1.0;
+  AprilTagDetector detector(params);
+  const GrayImage image = loadGrayImage(dir + "tag36_11_640x480.png");
+  const auto detections = detector.detect(image.view());
+  EXPECT_EQ(detections.size(), 5u);
+  int checked = 0;
+  for (const TagDetection& d : detections) {
+    ASSERT_GE(d.id, 0);
+    ASSERT_LE(d.id, 4);
+    std::ifstream file(dir + "cMo_" + std::to_string(d.id) + ".txt");
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) file >> M(r, c);
+    }
+    ASSERT_TRUE(file);
+    Eigen::Isometry3d T_C_visp_true = Eigen::Isometry3d::Identity();
+    T_C_visp_true.linear() = M.topLeftCorner<3, 3>();
+    T_C_visp_true.translation() = M.topRightCorner<3, 1>();
+    const double size = d.id <= 2 ? 0.20 : 0.10;
+    // The TRUE corners match the detection only in AprilTag's frame (ViSP's flipped back).
+    const Eigen::Isometry3d T_C_tag_true = vispTagFrameFromApriltag(T_C_visp_true);
+    const double true_rms = tagReprojectionRms(cam, d.corners, size, T_C_tag_true);
+    const double unflipped_rms = tagReprojectionRms(cam, d.corners, size, T_C_visp_true);
+    EXPECT_LT(true_rms, 1.5) << d.id;
+    EXPECT_GT(unflipped_rms, 5.0) << d.id;
+    const TagPose pose = estimateTagPoseIppe(cam, d.corners, size);
+    ASSERT_TRUE(pose.valid);
+    const double t_err = (pose.T_C_tag.translation() - T_C_tag_true.translation()).norm();
+    const double r_err = rotationAngle(pose.T_C_tag.linear().transpose() * T_C_tag_true.linear());
+    const TagPose lib = estimateTagPoseApriltag(cam, d, size);
+    const double t_lib = (lib.T_C_tag.translation() - T_C_tag_true.translation()).norm();
+    const double r_lib = rotationAngle(lib.T_C_tag.linear().transpose() * T_C_tag_true.linear());
+    std::printf(
+        "[visp-benchmark] id %d range %.3f m: IPPE %.2f mm %.3f deg (rms %.3f px), "
+        "estimate_tag_pose %.2f mm %.3f deg; true-pose corner rms %.3f px\n",
+        d.id, T_C_tag_true.translation().norm(), 1e3 * t_err, r_err * 180 / M_PI,
+        pose.reprojection_rms_px, 1e3 * t_lib, r_lib * 180 / M_PI, true_rms);
+    // Published figures for estimate_tag_pose: 1.5..20.8 mm, 0.11..0.33 deg at 1.6..3.0 m.
+    EXPECT_LT(t_err, 0.03) << d.id;
+    EXPECT_LT(r_err, 1.0 * M_PI / 180.0) << d.id;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+}
+
+}  // namespace
+}  // namespace samfov
