@@ -1,4 +1,4 @@
 samfov_add_test(sim_bullet_simulator_test SOURCES bullet_simulator_test.cpp
   DEPS samfov::sim samfov::model)
 samfov_add_test(sim_noise_test SOURCES noise_test.cpp DEPS samfov::sim samfov::model)
-samfov_add_test(model_error_test SOURCES model_error_test.cpp DEPS samfov::sim samfov::model)
+samfov_add_test(sim_perturb_model_test SOURCES perturb_model_test.cpp DEPS samfov::sim samfov::model)

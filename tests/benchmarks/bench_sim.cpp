@@ -1,0 +1,54 @@
+// Real-time factor of pure physics stepping: the 8-DoF SAM multibody swinging freely under
+// gravity with zero torque, 10 s of simulated time per iteration (10000 periods of 1 ms).
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "samfov/model/urdf_loader.hpp"
+#include "samfov/sim/bullet_simulator.hpp"
+
+namespace {
+
+const samfov::RobotModel& samModel() {
+  static const samfov::RobotModel model =
+      samfov::loadUrdf(std::string(SAMFOV_SOURCE_DIR) + "/models/sam.urdf");
+  return model;
+}
+
+void BM_SimTenSeconds(benchmark::State& state, samfov::BaseMode mode) {
+  samfov::SimParams params;
+  params.substeps = static_cast<int>(state.range(0));
+  params.base_mode = mode;
+  samfov::BulletSimulator sim(samModel(), params);
+  samfov::VectorN q0;
+  q0 << 0.0, 0.2, 0.3, 0.2, -0.3, 0.2, 0.3, 0.1;
+  const double simulated_s = 10.0;
+  const int periods = static_cast<int>(simulated_s / params.dt_s);
+  samfov::RobotCommand command;
+  command.base_yaw_rate_ref = 0.1;
+  for (auto _ : state) {
+    sim.reset(q0);
+    for (int k = 0; k < periods; ++k) {
+      sim.write(command);
+      sim.advance();
+    }
+    benchmark::DoNotOptimize(sim.trueQ());
+  }
+  // Simulated seconds per wall-clock second.
+  state.counters["rt_factor"] = benchmark::Counter(
+      simulated_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_SimTenSeconds, torque, samfov::BaseMode::kTorque)
+    ->Arg(1)
+    ->Arg(4)
+    ->Arg(8)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimTenSeconds, velocity, samfov::BaseMode::kVelocity)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
