@@ -34,21 +34,55 @@ inline void gravityFromComposite(const RobotModel& model, RobotData& data) {
   for (int i = 0; i < kDof; ++i) data.g[i] = data.S[i].dot(data.Ic[i] * a0);
 }
 
+// v x* f (Featherstone's crf(v) f) without forming the 6x6 matrix; v = [w; u], f = [n; g].
+inline Vector6 forceCross(const Vector6& v, const Vector6& f) {
+  Vector6 out;
+  out.head<3>() = v.head<3>().cross(f.head<3>()) + v.tail<3>().cross(f.tail<3>());
+  out.tail<3>() = v.head<3>().cross(f.tail<3>());
+  return out;
+}
+
+// crf(v) I by 3x3 blocks, with crf(v) = [wx ux; 0 wx].
+inline Matrix6 forceCrossInertia(const Vector6& v, const Matrix6& I) {
+  const Eigen::Matrix3d wx = skew(v.head<3>());
+  const Eigen::Matrix3d ux = skew(v.tail<3>());
+  Matrix6 X;
+  X.topRows<3>().noalias() = wx * I.topRows<3>();
+  X.topRows<3>().noalias() += ux * I.bottomRows<3>();
+  X.bottomRows<3>().noalias() = wx * I.bottomRows<3>();
+  return X;
+}
+
 // Echeandia & Wensing 2021, Alg. 1, for a serial chain in world-frame spatial quantities.
+// With X_i = crf(v_i) I_i and I_i symmetric, -I_i crm(v_i) = X_i^T, so
+//   B_i = 1/2 [X_i + X_i^T + icrf(I_i v_i)],
+// and since icrf is linear, the subtree sum is Bc_b = 1/2 [Xc_b + Xc_b^T + icrf(hc_b)] with
+// Xc_b, hc_b the sums of X_i, I_i v_i over i >= b. icrf(h)^T = -icrf(h) and icrf(h) S = crf(S) h
+// give Bc_b S = P + Q and Bc_b^T S = P - Q with P = 1/2 (Xc_b + Xc_b^T) S, Q = 1/2 crf(S) hc_b.
+// Then for a <= b:
+//   C_ab = S_a . (Ic_b Sdot_b + Bc_b S_b),   C_ba = (Ic_b S_b) . Sdot_a + (Bc_b^T S_b) . S_a,
+// so only matrix-vector products per body and 6-vector dot products per pair remain.
 inline void coriolisFromKinematics(RobotData& data) {
-  for (int i = 0; i < kDof; ++i) {
-    const Vector6 h = data.I[i] * data.v[i];
-    data.B[i] = 0.5 * (crf(data.v[i]) * data.I[i] - data.I[i] * crm(data.v[i]) + icrf(h));
-  }
-  data.Bc[kDof - 1] = data.B[kDof - 1];
-  for (int i = kDof - 2; i >= 0; --i) data.Bc[i] = data.B[i] + data.Bc[i + 1];
-  for (int b = 0; b < kDof; ++b) {
-    const Vector6 F1 = data.Ic[b] * data.Sdot[b] + data.Bc[b] * data.S[b];
+  Matrix6 Xc = Matrix6::Zero();
+  Vector6 hc = Vector6::Zero();
+  for (int b = kDof - 1; b >= 0; --b) {
+    Xc += forceCrossInertia(data.v[b], data.I[b]);
+    hc.noalias() += data.I[b] * data.v[b];
+    const Vector6& S = data.S[b];
+    Vector6 P;
+    P.noalias() = Xc * S;
+    P.noalias() += Xc.transpose() * S;
+    P *= 0.5;
+    const Vector6 Q = 0.5 * forceCross(S, hc);
+    Vector6 F_col;  // Ic_b Sdot_b + Bc_b S_b: column b above the diagonal
+    F_col.noalias() = data.Ic[b] * data.Sdot[b];
+    F_col += P + Q;
+    Vector6 IcS;  // Ic_b S_b
+    IcS.noalias() = data.Ic[b] * S;
+    const Vector6 BcT_S = P - Q;
     for (int a = 0; a <= b; ++a) {
-      data.C(a, b) = data.S[a].dot(F1);
-      if (a != b) {
-        data.C(b, a) = data.S[b].dot(data.Ic[b] * data.Sdot[a] + data.Bc[b] * data.S[a]);
-      }
+      data.C(a, b) = data.S[a].dot(F_col);
+      if (a != b) data.C(b, a) = IcS.dot(data.Sdot[a]) + BcT_S.dot(data.S[a]);
     }
   }
 }
@@ -69,7 +103,8 @@ const VectorN& rnea(const RobotModel& model, RobotData& data, const VectorN& q, 
   for (int i = 0; i < kDof; ++i) {
     data.a[i] = a_parent + data.S[i] * qdd[i] + data.Sdot[i] * qd[i];
     const Vector6 h = data.I[i] * data.v[i];
-    data.f[i] = data.I[i] * data.a[i] + crf(data.v[i]) * h;
+    data.f[i].noalias() = data.I[i] * data.a[i];
+    data.f[i] += forceCross(data.v[i], h);
     a_parent = data.a[i];
   }
   for (int i = kDof - 1; i >= 0; --i) {

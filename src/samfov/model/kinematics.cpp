@@ -16,6 +16,14 @@ inline Vector6 toFrameTwist(const Vector6& m, const Eigen::Matrix3d& R_W_f,
   return out;
 }
 
+// v x m (Featherstone's crm(v) m) without forming the 6x6 matrix; v = [w; u], m = [mw; mv].
+inline Vector6 motionCross(const Vector6& v, const Vector6& m) {
+  Vector6 out;
+  out.head<3>() = v.head<3>().cross(m.head<3>());
+  out.tail<3>() = v.head<3>().cross(m.tail<3>()) + v.tail<3>().cross(m.head<3>());
+  return out;
+}
+
 inline void placeBodies(const RobotModel& model, RobotData& data, const VectorN& q) {
   for (int i = 0; i < kDof; ++i) {
     const Body& body = model.bodies[i];
@@ -50,7 +58,7 @@ void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& 
   Vector6 v_parent = Vector6::Zero();
   for (int i = 0; i < kDof; ++i) {
     data.v[i] = v_parent + data.S[i] * qd[i];
-    data.Sdot[i] = crm(data.v[i]) * data.S[i];
+    data.Sdot[i] = motionCross(data.v[i], data.S[i]);
     v_parent = data.v[i];
   }
 }
@@ -79,7 +87,7 @@ void frameBodyJacobianDot(const RobotModel& model, const RobotData& data, int fr
   if (body < 0) return;
   const Eigen::Isometry3d T_W_f = framePose(model, data, frame);
   for (int j = 0; j <= body; ++j) {
-    const Vector6 col = crm(data.v[j] - data.v[body]) * data.S[j];
+    const Vector6 col = motionCross(data.v[j] - data.v[body], data.S[j]);
     Jdot.col(j) = toFrameTwist(col, T_W_f.linear(), T_W_f.translation());
   }
 }
