@@ -28,6 +28,8 @@ static_assert(
 namespace samfov {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 btVector3 toBt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d toEigen(const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); }
 btQuaternion toBt(const Eigen::Matrix3d& R) {
@@ -78,6 +80,9 @@ void checkParams(const SimParams& p) {
   if (!p.viscous_friction_Nms.allFinite() || (p.viscous_friction_Nms.array() < 0.0).any()) {
     throw Error(where, "viscous_friction_Nms: expected finite values >= 0");
   }
+  if (!(p.contact_friction >= 0.0) || !finite(p.contact_friction)) {
+    throw Error(where, "contact_friction: expected a finite value >= 0");
+  }
   if (!(p.q_noise_std_rad >= 0.0) || !(p.qd_noise_std_rad_s >= 0.0) || !finite(p.q_noise_std_rad) ||
       !finite(p.qd_noise_std_rad_s)) {
     throw Error(where, "q_noise_std_rad/qd_noise_std_rad_s: expected finite values >= 0");
@@ -112,6 +117,7 @@ struct BulletSimulator::Impl {
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> friction_motors;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btCollisionObject>> static_objects;
 
   VectorN coulomb = VectorN::Zero();
   VectorN viscous = VectorN::Zero();
@@ -149,6 +155,7 @@ struct BulletSimulator::Impl {
     if (world) {
       for (auto& motor : friction_motors) world->removeMultiBodyConstraint(motor.get());
       for (auto& collider : colliders) world->removeCollisionObject(collider.get());
+      for (auto& object : static_objects) world->removeCollisionObject(object.get());
       if (body) world->removeMultiBody(body.get());
     }
   }
@@ -222,9 +229,11 @@ struct BulletSimulator::Impl {
   // island, so the colliders exist even without self-collision. Filter: the links are in their
   // own group; with self_collision they collide with each other except parent/child pairs
   // (Bullet's btMultiBodyLinkCollider rule, disableParentCollision); otherwise with nothing.
+  static constexpr int kRobotGroup = 1 << 6;  // past Bullet's predefined filter groups
+  static constexpr int kSceneGroup = 1 << 7;
+
   void addLinkColliders() {
-    constexpr int kRobotGroup = 1 << 6;  // past Bullet's predefined filter groups
-    const int mask = params.self_collision ? kRobotGroup : 0;
+    const int mask = kSceneGroup | (params.self_collision ? kRobotGroup : 0);
     for (int i = 0; i < kDof; ++i) {
       Eigen::Isometry3d T_link_body = Eigen::Isometry3d::Identity();
       T_link_body.linear() = R_body_link[i].transpose();
@@ -245,11 +254,88 @@ struct BulletSimulator::Impl {
       auto collider = std::make_unique<btMultiBodyLinkCollider>(body.get(), i);
       collider->setCollisionShape(compound.get());
       collider->setActivationState(DISABLE_DEACTIVATION);
+      collider->setFriction(params.contact_friction);
+      collider->setRestitution(0.0);
       shapes.push_back(std::move(compound));
       world->addCollisionObject(collider.get(), kRobotGroup, mask);
       body->getLink(i).m_collider = collider.get();
       colliders.push_back(std::move(collider));
     }
+  }
+
+  btBoxShape* addBox(btCompoundShape* compound, const Eigen::Vector3d& lo,
+                     const Eigen::Vector3d& hi, double yaw = 0.0,
+                     const Eigen::Vector3d* center_override = nullptr) {
+    const Eigen::Vector3d half = 0.5 * (hi - lo);
+    if ((half.array() <= 1e-6).any()) return nullptr;
+    auto box = std::make_unique<btBoxShape>(toBt(half));
+    box->setMargin(0.0005);  // Bullet's 0.04 default would round a 3 cm hole away
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = center_override ? *center_override : Eigen::Vector3d(0.5 * (hi + lo));
+    compound->addChildShape(toBt(T), box.get());
+    btBoxShape* raw = box.get();
+    shapes.push_back(std::move(box));
+    return raw;
+  }
+
+  void addStaticObject(std::unique_ptr<btCollisionShape> shape, const Eigen::Isometry3d& T_W) {
+    auto object = std::make_unique<btCollisionObject>();
+    object->setCollisionShape(shape.get());
+    object->setWorldTransform(toBt(T_W));
+    object->setCollisionFlags(object->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    object->setFriction(params.contact_friction);
+    object->setRestitution(0.0);
+    world->addCollisionObject(object.get(), kSceneGroup, kRobotGroup);
+    shapes.push_back(std::move(shape));
+    static_objects.push_back(std::move(object));
+  }
+
+  void addScene(const Scene& scene) {
+    addStaticObject(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), scene.floor_z_m),
+                    Eigen::Isometry3d::Identity());
+    // The box in its frame O (top-face centre, z up): four blocks around a square column that
+    // holds the hole, a ring of tangent walls inside the column, and a block under the hole.
+    auto compound = std::make_unique<btCompoundShape>();
+    const Eigen::Vector3d size = scene.box_size_m;
+    const double x0 = -0.5 * size.x(), x1 = 0.5 * size.x();
+    const double y0 = -0.5 * size.y(), y1 = 0.5 * size.y();
+    const double bottom = -size.z();
+    const double radius = 0.5 * scene.hole_diameter_m;
+    const double depth = std::min(scene.hole_depth_m, size.z());
+    if (radius <= 0.0 || depth <= 0.0) {
+      addBox(compound.get(), {x0, y0, bottom}, {x1, y1, 0.0});
+    } else {
+      constexpr int kWalls = 16;
+      const double wall = 0.01;
+      const double a = radius + wall;  // half side of the column
+      const double hx = scene.hole_center_O.x(), hy = scene.hole_center_O.y();
+      addBox(compound.get(), {x0, y0, bottom}, {hx - a, y1, 0.0});
+      addBox(compound.get(), {hx + a, y0, bottom}, {x1, y1, 0.0});
+      addBox(compound.get(), {hx - a, y0, bottom}, {hx + a, hy - a, 0.0});
+      addBox(compound.get(), {hx - a, hy + a, bottom}, {hx + a, y1, 0.0});
+      addBox(compound.get(), {hx - a, hy - a, bottom}, {hx + a, hy + a, -depth});
+      const double half_width = a * std::tan(kPi / kWalls);
+      for (int k = 0; k < kWalls; ++k) {
+        const double angle = 2.0 * kPi * k / kWalls;
+        const Eigen::Vector3d center(hx + (radius + 0.5 * wall) * std::cos(angle),
+                                     hy + (radius + 0.5 * wall) * std::sin(angle), -0.5 * depth);
+        addBox(compound.get(), Eigen::Vector3d(-0.5 * wall, -half_width, -0.5 * depth),
+               Eigen::Vector3d(0.5 * wall, half_width, 0.5 * depth), angle, &center);
+      }
+    }
+    addStaticObject(std::move(compound), scene.T_W_O);
+  }
+
+  int contacts() const {
+    int count = 0;
+    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+      for (int c = 0; c < manifold->getNumContacts(); ++c) {
+        if (manifold->getContactPoint(c).getDistance() <= 0.0) ++count;
+      }
+    }
+    return count;
   }
 
   void setState(const VectorN& q0, const VectorN& qd0) {
@@ -352,6 +438,9 @@ void BulletSimulator::reset(const VectorN& q0, const VectorN& qd0) {
   s.normal.reset();
   s.drawNoise();
 }
+
+void BulletSimulator::addStaticScene(const Scene& scene) { impl_->addScene(scene); }
+int BulletSimulator::contactCount() const { return impl_->contacts(); }
 
 const VectorN& BulletSimulator::trueQ() const { return impl_->q; }
 const VectorN& BulletSimulator::trueQd() const { return impl_->qd; }

@@ -19,6 +19,7 @@
 #include "samfov/control/robot_interface.hpp"
 #include "samfov/model/model_error.hpp"
 #include "samfov/model/robot_model.hpp"
+#include "samfov/model/scene.hpp"
 
 namespace samfov {
 
@@ -35,9 +36,11 @@ struct SimParams {
   double angular_damping = 0.0;
   /// Bullet clamps every joint rate to this, rad/s (Bullet's default, 100).
   double max_coordinate_velocity = 100.0;
-  /// Self-collision between links. The links carry no collision shapes in this version, so
-  /// true has no effect yet; it is passed to btMultiBody::setHasSelfCollision.
+  /// Self-collision between links (their capsules). Filter: a link never collides with its
+  /// parent or child (Bullet's disableParentCollision), only with links two or more joints away.
   bool self_collision = false;
+  /// Contact friction coefficient of every collider (Bullet's default 0.5); restitution is 0.
+  double contact_friction = 0.5;
 
   /// Base inner velocity loop (BaseMode::kVelocity), like SAM's propeller yaw controller:
   /// tau_b = clip(K_v (rate_ref - qd_b), +-base_torque_limit). Closed loop is first order with
@@ -79,6 +82,14 @@ class BulletSimulator final : public RobotInterface {
   void write(const RobotCommand& command) override;
   /// Steps physics by one period (substeps of dt_s / substeps), then draws new noise.
   void advance() override;
+
+  /// Adds the scene's floor (a plane at floor_z_m) and the box with its hole as static
+  /// colliders; the link capsules (incl. the peg on the last body) then touch them. The round
+  /// hole is a 16-sided socket of tangent walls (inscribed radius = hole_diameter_m / 2), open at
+  /// the top face, hole_depth_m deep; its axis is the box's z axis. Call once, before stepping.
+  void addStaticScene(const Scene& scene);
+  /// Contact points (penetration <= 0) between any two colliders after the last substep.
+  int contactCount() const;
 
   /// Sets the true state, time 0, zero command, and re-seeds the noise.
   void reset(const VectorN& q0, const VectorN& qd0 = VectorN::Zero());

@@ -1,0 +1,179 @@
+// Static scene colliders: the box top stops the peg, the hole lets it in, the floor holds the
+// links; and self-collision with its parent/child filter adds no phantom contacts.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include "samfov/model/dynamics.hpp"
+#include "samfov/model/kinematics.hpp"
+#include "samfov/model/scene.hpp"
+#include "samfov/sim/bullet_simulator.hpp"
+#include "sim_test_util.hpp"
+
+namespace samfov {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+VectorN startPose() {  // datasets/scenarios default: [0, 0, -20, 0, 40, 0, 60, 0] deg
+  VectorN q;
+  q << 0.0, 0.0, -20.0, 0.0, 40.0, 0.0, 60.0, 0.0;
+  return q * kDeg;
+}
+
+// The default scene with the box raised by 15 cm: in models/scene.yaml the peg, held
+// vertical, reaches only a few centimetres below the start pose, not 4-9 cm into the hole.
+const Scene& scene() {
+  static const Scene s = [] {
+    Scene raised = loadScene(std::string(SAMFOV_SOURCE_DIR) + "/models/scene.yaml");
+    raised.T_W_O.translation().z() += 0.15;
+    raised.box_size_m.z() += 0.15;
+    return raised;
+  }();
+  return s;
+}
+
+// Damped least squares on the tool tip's pose, base yaw fixed (the test's own IK).
+VectorN solveIk(const RobotModel& model, VectorN q, const Eigen::Isometry3d& T_W_target) {
+  RobotData data;
+  Matrix6N J;
+  for (int iter = 0; iter < 200; ++iter) {
+    forwardKinematics(model, data, q);
+    const Eigen::Isometry3d T = framePose(model, data, model.ee_frame);
+    Vector6 error;  // in the tool frame, linear first
+    error.head<3>() = T.linear().transpose() * (T_W_target.translation() - T.translation());
+    const Eigen::AngleAxisd rot(T.linear().transpose() * T_W_target.linear());
+    error.tail<3>() = rot.angle() * rot.axis();
+    if (error.norm() < 1e-12) break;
+    frameBodyJacobian(model, data, model.ee_frame, J);
+    J.col(0).setZero();
+    const Matrix6 A = J * J.transpose() + 1e-6 * Matrix6::Identity();
+    q += J.transpose() * A.ldlt().solve(error);
+  }
+  forwardKinematics(model, data, q);
+  const Eigen::Isometry3d T = framePose(model, data, model.ee_frame);
+  EXPECT_LT((T.translation() - T_W_target.translation()).norm(), 1e-6) << "IK did not converge";
+  EXPECT_TRUE(T.linear().isApprox(T_W_target.linear(), 1e-6));
+  return q;
+}
+
+double tipZ(const RobotModel& model, const BulletSimulator& sim) {
+  const Frame& tip = model.frames[model.ee_frame];
+  return (sim.trueBodyPose(tip.body) * tip.T_body_frame).translation().z();
+}
+
+struct Descent {
+  double min_tip_z = 1e9;
+  double final_tip_z = 0.0;
+  int max_contacts = 0;
+};
+
+// Moves the joints from q_from to q_to along a smooth ramp (1.5 s) with a computed-torque PD on
+// the truth (omega_n = 10 rad/s), then holds for 1 s.
+Descent descend(const VectorN& q_from, const VectorN& q_to) {
+  const RobotModel& model = simtest::samModel();
+  BulletSimulator sim(model, SimParams());
+  sim.addStaticScene(scene());
+  sim.reset(q_from);
+  RobotData data;
+  Descent out;
+  for (int k = 0; k < 2500; ++k) {
+    const double s = std::min(1.0, sim.time() / 1.5);
+    const double blend = s * s * (3.0 - 2.0 * s);
+    const VectorN q_ref = q_from + blend * (q_to - q_from);
+    const RobotState state = sim.read();
+    computeAllTerms(model, data, state.q, state.qd);
+    RobotCommand command;
+    command.tau =
+        data.M * (100.0 * (q_ref - state.q) - 20.0 * state.qd) + data.C * state.qd + data.g;
+    sim.write(command);
+    sim.advance();
+    EXPECT_TRUE(sim.healthy());
+    out.min_tip_z = std::min(out.min_tip_z, tipZ(model, sim));
+    out.max_contacts = std::max(out.max_contacts, sim.contactCount());
+  }
+  out.final_tip_z = tipZ(model, sim);
+  return out;
+}
+
+Eigen::Isometry3d toolPoseAt(const VectorN& q) {
+  const RobotModel& model = simtest::samModel();
+  RobotData data;
+  forwardKinematics(model, data, q);
+  return framePose(model, data, model.ee_frame);
+}
+
+// A vertical peg (tool z pointing down) with its tip at p_W.
+Eigen::Isometry3d verticalToolAt(const Eigen::Vector3d& p_W) {
+  Eigen::Isometry3d T = toolPoseAt(startPose());
+  const Eigen::Vector3d z = T.linear().col(2);
+  const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(z, -Eigen::Vector3d::UnitZ());
+  T.linear() = tilt.toRotationMatrix() * T.linear();
+  T.translation() = p_W;
+  return T;
+}
+
+TEST(SimScene, BoxTopStopsThePeg) {
+  const RobotModel& model = simtest::samModel();
+  const Eigen::Vector3d top = scene().T_W_O.translation();
+  // Beside the hole, 10 cm along the box's x axis: aim 4 cm into the box.
+  const Eigen::Vector3d p = scene().T_W_H().translation() + scene().T_W_O.linear().col(0) * 0.1;
+  const VectorN q_above =
+      solveIk(model, startPose(), verticalToolAt(p + Eigen::Vector3d(0, 0, 0.05)));
+  const VectorN q_inside = solveIk(model, q_above, verticalToolAt(p - Eigen::Vector3d(0, 0, 0.04)));
+  ASSERT_NEAR(toolPoseAt(q_inside).translation().z(), top.z() - 0.04, 1e-6);
+  const Descent d = descend(q_above, q_inside);
+  std::cout << "[sim] peg on the box top: min tip z - top = " << (d.min_tip_z - top.z()) * 1e3
+            << " mm, contacts " << d.max_contacts << "\n";
+  EXPECT_GT(d.max_contacts, 0);
+  EXPECT_GT(d.min_tip_z, top.z() - 0.003);  // at most 3 mm penetration
+}
+
+TEST(SimScene, HoleAdmitsThePeg) {
+  const RobotModel& model = simtest::samModel();
+  const Eigen::Vector3d mouth = scene().T_W_H().translation();
+  const VectorN q_above =
+      solveIk(model, startPose(), verticalToolAt(mouth + Eigen::Vector3d(0, 0, 0.05)));
+  const VectorN q_inserted =
+      solveIk(model, q_above, verticalToolAt(mouth - Eigen::Vector3d(0, 0, 0.04)));
+  const Descent d = descend(q_above, q_inserted);
+  std::cout << "[sim] peg into the hole: final tip z - mouth = "
+            << (d.final_tip_z - mouth.z()) * 1e3 << " mm (target -40 mm)\n";
+  EXPECT_NEAR(d.final_tip_z, mouth.z() - 0.04, 0.003);
+}
+
+TEST(SimScene, PegStopsAtTheHoleBottom) {
+  const RobotModel& model = simtest::samModel();
+  const Eigen::Vector3d mouth = scene().T_W_H().translation();
+  const VectorN q_above =
+      solveIk(model, startPose(), verticalToolAt(mouth + Eigen::Vector3d(0, 0, 0.05)));
+  const VectorN q_deep =
+      solveIk(model, q_above, verticalToolAt(mouth - Eigen::Vector3d(0, 0, 0.09)));
+  const Descent d = descend(q_above, q_deep);
+  std::cout << "[sim] peg at the hole bottom: min tip z - mouth = "
+            << (d.min_tip_z - mouth.z()) * 1e3 << " mm (bottom at " << -scene().hole_depth_m * 1e3
+            << " mm)\n";
+  EXPECT_GT(d.min_tip_z, mouth.z() - scene().hole_depth_m - 0.003);
+  EXPECT_LT(d.final_tip_z, mouth.z() - scene().hole_depth_m + 0.003);
+}
+
+// The capsules of parent and child overlap at every joint; the filter must exclude them, so a
+// still arm in zero gravity stays still with self-collision on.
+TEST(SimScene, SelfCollisionFilterAddsNoPhantomContacts) {
+  RobotModel model = simtest::samModel();
+  model.gravity_W.setZero();
+  SimParams params;
+  params.self_collision = true;
+  BulletSimulator sim(model, params);
+  sim.reset(startPose());
+  for (int k = 0; k < 500; ++k) sim.advance();
+  EXPECT_EQ(sim.contactCount(), 0);
+  EXPECT_LT((sim.trueQ() - startPose()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+}  // namespace
+}  // namespace samfov
