@@ -8,8 +8,10 @@
 /// is applied by remapping (each output pixel is undistorted to its source location in the
 /// pinhole image, bilinear), then exposure, motion blur and seeded Gaussian noise; images are
 /// quantised last. Pixel convention: OpenCV's (the centre of the top-left pixel is (0, 0)); rows
-/// top-down. Ground truth (depth, labels) is sampled at the exact pixel centre through the same
-/// distortion map, without filtering.
+/// top-down. Ground truth comes from the supersamples, unfiltered: a pixel's label is that of the
+/// supersample containing its centre's ray (exactly the centre for odd k without distortion, else
+/// within 0.5/k px); its depth is that supersample's, or with distortion the inverse-depth
+/// interpolation of the 4 supersamples around the ray when they show the same surface.
 ///
 /// A renderer needs a GL context. All renderers of a process share one EGL context, created on
 /// first use; rendering is serialised by a mutex, so renderers may be used from several threads
@@ -120,7 +122,8 @@ struct PlanarTexture {
 };
 
 /// A chessboard of squares_x by squares_y squares of edge square_m, the top-left square black,
-/// surrounded by a white margin of margin_m, at px_per_square texels per square. Its inner
+/// surrounded by a white margin of margin_m (rounded to whole texels), at px_per_square texels per
+/// square; black is grey level 20 and white 235, so that noise is not clipped. Its inner
 /// corners, (squares_x-1) x (squares_y-1), are at chessboardCornersInTarget.
 PlanarTexture makeChessboardTexture(int squares_x, int squares_y, double square_m, double margin_m,
                                     int px_per_square = 32);

@@ -1,0 +1,13 @@
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SAMFOV_EGL REQUIRED IMPORTED_TARGET egl glesv2)
+if(NOT TARGET apriltag::apriltag)
+  find_package(apriltag REQUIRED)
+  set_target_properties(apriltag::apriltag PROPERTIES IMPORTED_GLOBAL TRUE)
+endif()
+# Offscreen renderer (EGL surfaceless + GLES 3). EGL, GLES and apriltag stay private: the public
+# header scene_renderer.hpp includes only Eigen and samfov headers.
+samfov_add_module(render
+  SOURCES scene_renderer.cpp planar_target.cpp raster_pipeline.cpp gl_context.cpp lens_map.cpp
+          image_effects.cpp mesh_builder.cpp tag_image.cpp
+  DEPS samfov::model samfov::perception
+  PRIVATE_DEPS PkgConfig::SAMFOV_EGL apriltag::apriltag)
