@@ -220,6 +220,48 @@ TEST(BulletSimulator, VelocityModeSaturatesAtTorqueLimit) {
   EXPECT_NEAR(sim.trueQd()[0], expected, 0.03 * expected);
 }
 
+// The yaw axis is vertical and M does not depend on q0, so the yaw momentum p0 = M.row(0) qd
+// changes only by the torque applied at the yaw joint: dp0/dt = tau0. Arm torques act on the
+// base through their reactions but cannot change p0. Torque mode, tau0 = 0: p0 is conserved;
+// velocity mode: p0(t) - p0(0) = integral of the inner loop's torque.
+double yawMomentum(const RobotModel& model, RobotData& data, const VectorN& q, const VectorN& qd) {
+  computeMassMatrix(model, data, q);
+  return data.M.row(0).dot(qd);
+}
+
+TEST(BulletSimulator, ArmReactionsActOnTheBaseThroughTheYawMomentum) {
+  const RobotModel& model = samModel();
+  RobotData data;
+  for (BaseMode mode : {BaseMode::kTorque, BaseMode::kVelocity}) {
+    SimParams params;
+    params.base_mode = mode;
+    BulletSimulator sim(model, params);
+    sim.reset(bentPose());
+    double impulse = 0.0, worst = 0.0, p0_scale = 0.0;
+    const double p0_start = yawMomentum(model, data, sim.trueQ(), sim.trueQd());
+    for (int k = 0; k < 1000; ++k) {
+      RobotCommand command;
+      command.tau = computeGravity(model, data, sim.trueQ());
+      command.tau[0] = 0.0;
+      command.tau[1] += 15.0 * std::sin(6.0 * sim.time());  // A1 swings the arm about z
+      command.tau[2] += 10.0 * std::sin(4.0 * sim.time());
+      command.base_yaw_rate_ref = 0.0;
+      sim.write(command);
+      sim.advance();
+      if (mode == BaseMode::kVelocity) impulse += sim.appliedTorque()[0] * params.dt_s;
+      const double p0 = yawMomentum(model, data, sim.trueQ(), sim.trueQd());
+      p0_scale = std::max(p0_scale, std::abs(data.M(0, 1) * sim.trueQd()[1]));
+      worst = std::max(worst, std::abs(p0 - p0_start - impulse));
+    }
+    std::cout << "[sim] yaw momentum balance ("
+              << (mode == BaseMode::kTorque ? "torque" : "velocity") << " mode): max error "
+              << worst << " Nms, arm's share up to " << p0_scale << " Nms, base rate now "
+              << sim.trueQd()[0] << " rad/s\n";
+    EXPECT_GT(std::abs(sim.trueQd()[0]), 1e-3);  // the arm's reaction turned the base
+    EXPECT_LT(worst, 0.005 * p0_scale);
+  }
+}
+
 TEST(BulletSimulator, TorqueModeAppliesBaseTorque) {
   // Gravity-free, arm straight: a yaw torque alone gives qdd_b = (M^-1 tau)_b.
   const RobotModel model = gravityFree();
