@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/sim/bullet_simulator.hpp"
 
@@ -16,11 +17,13 @@ const samfov::RobotModel& samModel() {
   return model;
 }
 
-void BM_SimTenSeconds(benchmark::State& state, samfov::BaseMode mode) {
+void BM_SimTenSeconds(benchmark::State& state, samfov::BaseMode mode, bool with_scene) {
   samfov::SimParams params;
   params.substeps = static_cast<int>(state.range(0));
   params.base_mode = mode;
   samfov::BulletSimulator sim(samModel(), params);
+  // The default scene's floor and box: the swinging peg and wrist hit the box top.
+  if (with_scene) sim.addStaticScene(samfov::loadScene(samfov::defaultScenePath()));
   samfov::VectorN q0;
   q0 << 0.0, 0.2, 0.3, 0.2, -0.3, 0.2, 0.3, 0.1;
   const double simulated_s = 10.0;
@@ -42,12 +45,15 @@ void BM_SimTenSeconds(benchmark::State& state, samfov::BaseMode mode) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_SimTenSeconds, torque, samfov::BaseMode::kTorque)
+BENCHMARK_CAPTURE(BM_SimTenSeconds, torque, samfov::BaseMode::kTorque, false)
     ->Arg(1)
     ->Arg(4)
     ->Arg(8)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_SimTenSeconds, velocity, samfov::BaseMode::kVelocity)
+BENCHMARK_CAPTURE(BM_SimTenSeconds, velocity, samfov::BaseMode::kVelocity, false)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimTenSeconds, torque_scene, samfov::BaseMode::kTorque, true)
     ->Arg(4)
     ->Unit(benchmark::kMillisecond);
 
