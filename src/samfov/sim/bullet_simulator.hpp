@@ -27,8 +27,10 @@ struct SimParams {
   BaseMode base_mode = BaseMode::kTorque;
   /// Control period, s: one advance() call.
   double dt_s = 1e-3;
-  /// Physics substeps per control period (h = dt_s / substeps). 4 keeps the energy drift of a
-  /// free 10 s swing well under 5 % (see tests/unit/sim/test_bullet_simulator.cpp).
+  /// Physics substeps per control period (h = dt_s / substeps). With 4 (h = 0.25 ms) a free
+  /// 10 s swing's energy drifts by at most 0.8 % of its peak kinetic energy (1 substep: 1.2 %,
+  /// 2: 2.6 %, 8: 0.36 %; tests/unit/sim/bullet_simulator_test.cpp), and 4 kHz keeps contacts
+  /// and the Coulomb-friction constraints well resolved.
   int substeps = 4;
   /// Bullet's btMultiBody link damping (Bullet's default is 0.04 for both, which drains energy);
   /// 0 makes the simulator follow M qdd + C qd + g = tau exactly.
@@ -44,7 +46,8 @@ struct SimParams {
 
   /// Base inner velocity loop (BaseMode::kVelocity), like SAM's propeller yaw controller:
   /// tau_b = clip(K_v (rate_ref - qd_b), +-base_torque_limit). Closed loop is first order with
-  /// time constant M_bb / K_v while unsaturated (M_bb ~ 10 kg m^2 for SAM).
+  /// time constant M_bb / K_v while unsaturated and the arm is held (M_bb = 6.0 kg m^2 at
+  /// the tests' bent pose: 30 ms).
   double base_rate_gain_Nms = 200.0;
   double base_torque_limit_Nm = 60.0;
 
