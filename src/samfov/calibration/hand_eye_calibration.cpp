@@ -20,53 +20,98 @@ using calib_detail::kIntrinsicsSize;
 
 constexpr double kDeg = M_PI / 180.0;
 
-/// Reprojection of one target point: p_C = X^-1 A Y p_T, with X = X0 Exp(dx) and Y = Y0 Exp(dy)
-/// (rotation perturbed on the right, translation added), so the refinement's covariance is
-/// directly in the convention of HandEyeResult::X_sigma.
+/// Reprojection of one target point: p_C = X^-1 A Y p_T, with X = X0 Exp(dx), Y = Y0 Exp(dy)
+/// and the view's robot pose corrected by dv: T_B_H' = T_B_H Exp(dv) (rotation perturbed on the
+/// right, translation added), so the covariance is directly in the convention of
+/// HandEyeResult::X_sigma. A = T_B_H'^-1 (eye-in-hand) or T_B_H' (eye-to-hand). Residuals are
+/// divided by pixel_sigma.
 struct HandEyeReprojection {
   HandEyeReprojection(const Eigen::Vector3d& p_T, const Eigen::Vector2d& uv,
-                      const Eigen::Isometry3d& A, const Eigen::Isometry3d& X0,
-                      const Eigen::Isometry3d& Y0, const std::array<double, kIntrinsicsSize>& k)
-      : p_T(p_T), uv(uv), A(A), X0(X0), Y0(Y0), k(k) {}
+                      const Eigen::Isometry3d& T_B_H, bool eye_in_hand, const Eigen::Isometry3d& X0,
+                      const Eigen::Isometry3d& Y0, const std::array<double, kIntrinsicsSize>& k,
+                      double pixel_sigma)
+      : p_T(p_T),
+        uv(uv),
+        T_B_H(T_B_H),
+        eye_in_hand(eye_in_hand),
+        X0(X0),
+        Y0(Y0),
+        k(k),
+        pixel_sigma(pixel_sigma) {}
 
   template <typename T>
-  bool operator()(const T* dx, const T* dy, T* residual) const {
-    const T p[3] = {T(p_T.x()), T(p_T.y()), T(p_T.z())};
-    T q[3];
-    ceres::AngleAxisRotatePoint(dy, p, q);
-    Eigen::Matrix<T, 3, 1> p_H = Y0.linear().cast<T>() * Eigen::Matrix<T, 3, 1>(q[0], q[1], q[2]) +
-                                 Y0.translation().cast<T>() +
-                                 Eigen::Matrix<T, 3, 1>(dy[3], dy[4], dy[5]);
-    const Eigen::Matrix<T, 3, 1> p_A = A.linear().cast<T>() * p_H + A.translation().cast<T>();
-    const Eigen::Matrix<T, 3, 1> d =
-        X0.linear().transpose().cast<T>() *
-        (p_A - X0.translation().cast<T>() - Eigen::Matrix<T, 3, 1>(dx[3], dx[4], dx[5]));
-    const T minus_r[3] = {-dx[0], -dx[1], -dx[2]};
-    const T e[3] = {d.x(), d.y(), d.z()};
-    T p_C[3];
-    ceres::AngleAxisRotatePoint(minus_r, e, p_C);
-    if (!(p_C[2] > T(1e-6))) {
+  using Vec3 = Eigen::Matrix<T, 3, 1>;
+
+  /// R0 Exp(d[0..2]) p + t0 + d[3..5].
+  template <typename T>
+  static Vec3<T> perturbed(const Eigen::Isometry3d& T0, const T* d, const Vec3<T>& p) {
+    const T in[3] = {p.x(), p.y(), p.z()};
+    T out[3];
+    ceres::AngleAxisRotatePoint(d, in, out);
+    return T0.linear().cast<T>() * Vec3<T>(out[0], out[1], out[2]) + T0.translation().cast<T>() +
+           Vec3<T>(d[3], d[4], d[5]);
+  }
+  /// Inverse of perturbed.
+  template <typename T>
+  static Vec3<T> perturbedInverse(const Eigen::Isometry3d& T0, const T* d, const Vec3<T>& p) {
+    const Vec3<T> q = T0.linear().transpose().cast<T>() *
+                      (p - T0.translation().cast<T>() - Vec3<T>(d[3], d[4], d[5]));
+    const T minus_r[3] = {-d[0], -d[1], -d[2]};
+    const T in[3] = {q.x(), q.y(), q.z()};
+    T out[3];
+    ceres::AngleAxisRotatePoint(minus_r, in, out);
+    return Vec3<T>(out[0], out[1], out[2]);
+  }
+
+  template <typename T>
+  bool operator()(const T* dx, const T* dy, const T* dv, T* residual) const {
+    const Vec3<T> p_Y = perturbed(Y0, dy, Vec3<T>(T(p_T.x()), T(p_T.y()), T(p_T.z())));
+    // p_Y is in B (eye-in-hand) or in H (eye-to-hand); carry it into X's parent frame.
+    const Vec3<T> p_X = eye_in_hand ? perturbedInverse(T_B_H, dv, p_Y) : perturbed(T_B_H, dv, p_Y);
+    const Vec3<T> p = perturbedInverse(X0, dx, p_X);
+    if (!(p.z() > T(1e-6))) {
       residual[0] = T(1e3);
       residual[1] = T(1e3);
       return true;
     }
     T kk[kIntrinsicsSize];
     for (int i = 0; i < kIntrinsicsSize; ++i) kk[i] = T(k[i]);
+    const T p_C[3] = {p.x(), p.y(), p.z()};
     T proj[2];
     calib_detail::projectRadtan(kk, p_C, proj);
-    residual[0] = proj[0] - T(uv.x());
-    residual[1] = proj[1] - T(uv.y());
+    residual[0] = (proj[0] - T(uv.x())) / T(pixel_sigma);
+    residual[1] = (proj[1] - T(uv.y())) / T(pixel_sigma);
     return true;
   }
 
   Eigen::Vector3d p_T;
   Eigen::Vector2d uv;
-  Eigen::Isometry3d A, X0, Y0;
+  Eigen::Isometry3d T_B_H;
+  bool eye_in_hand;
+  Eigen::Isometry3d X0, Y0;
   std::array<double, kIntrinsicsSize> k;
+  double pixel_sigma;
+};
+
+/// Prior on a view's robot pose correction: dv / sigma (rotation rad, translation m).
+struct RobotPosePrior {
+  RobotPosePrior(double rotation_sigma, double translation_sigma)
+      : rotation_sigma(rotation_sigma), translation_sigma(translation_sigma) {}
+  template <typename T>
+  bool operator()(const T* dv, T* residual) const {
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = dv[i] / T(rotation_sigma);
+      residual[3 + i] = dv[3 + i] / T(translation_sigma);
+    }
+    return true;
+  }
+  double rotation_sigma, translation_sigma;
 };
 
 struct UsedView {
   std::size_t index;
+  Eigen::Isometry3d T_B_H;
+  bool eye_in_hand = true;
   std::vector<Eigen::Vector3d> p_T;
   std::vector<Eigen::Vector2d> uv;
   Eigen::Isometry3d A;      // p_C = X^-1 A Y p_T
@@ -97,7 +142,7 @@ Eigen::Vector2d reproject(const UsedView& v, std::size_t i, const Eigen::Isometr
                           const Eigen::Isometry3d& Y, const std::array<double, 9>& k) {
   const double zero[6] = {0, 0, 0, 0, 0, 0};
   double r[2];
-  HandEyeReprojection(v.p_T[i], v.uv[i], v.A, X, Y, k)(zero, zero, r);
+  HandEyeReprojection(v.p_T[i], v.uv[i], v.T_B_H, v.eye_in_hand, X, Y, k, 1.0)(zero, zero, zero, r);
   return {r[0], r[1]};
 }
 
@@ -194,30 +239,61 @@ struct Refinement {
   bool usable = false;
   Vector6 X_sigma = Vector6::Zero(), Y_sigma = Vector6::Zero();
   bool covariance_ok = false;
+  std::vector<Vector6> robot_corrections;  // per used view
 };
 
+/// Noise model of the refinement.
+struct NoiseModel {
+  double pixel_sigma = 0.5;
+  double huber_px = 1.0;
+  double robot_rotation_sigma = 0.0;     // rad; 0: robot poses exact
+  double robot_translation_sigma = 0.0;  // m
+  bool robotNoise() const { return robot_rotation_sigma > 0.0 && robot_translation_sigma > 0.0; }
+};
+
+/// Builds the problem about (X, Y) with perturbation blocks dx, dy, dv (all zero on entry).
+int buildProblem(ceres::Problem& problem, const std::vector<UsedView>& used,
+                 const Eigen::Isometry3d& X, const Eigen::Isometry3d& Y,
+                 const std::array<double, 9>& k, const NoiseModel& noise, double* dx, double* dy,
+                 std::vector<std::array<double, 6>>& dv) {
+  int residuals = 0;
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const UsedView& v = used[j];
+    for (std::size_t i = 0; i < v.p_T.size(); ++i) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<HandEyeReprojection, 2, 6, 6, 6>(new HandEyeReprojection(
+              v.p_T[i], v.uv[i], v.T_B_H, v.eye_in_hand, X, Y, k, noise.pixel_sigma)),
+          new ceres::HuberLoss(noise.huber_px / noise.pixel_sigma), dx, dy, dv[j].data());
+      residuals += 2;
+    }
+    if (noise.robotNoise()) {
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<RobotPosePrior, 6, 6>(
+              new RobotPosePrior(noise.robot_rotation_sigma, noise.robot_translation_sigma)),
+          nullptr, dv[j].data());
+      residuals += 6;
+    } else {
+      problem.SetParameterBlockConstant(dv[j].data());
+    }
+  }
+  return residuals;
+}
+
 Refinement refine(const std::vector<UsedView>& used, const Eigen::Isometry3d& X0,
-                  const Eigen::Isometry3d& Y0, const std::array<double, 9>& k, double huber_px,
-                  bool with_covariance) {
+                  const Eigen::Isometry3d& Y0, const std::array<double, 9>& k,
+                  const NoiseModel& noise, bool with_covariance) {
   Refinement out;
   out.X = X0;
   out.Y = Y0;
-  // Two passes: the second re-linearises at the solution (perturbations back at 0), so the
-  // covariance is in the tangent space at the estimate.
+  std::vector<std::array<double, 6>> dv_total(used.size(), std::array<double, 6>{});
+  // Re-linearise a few times so the perturbations end at 0 about the estimate; the covariance
+  // is then in the tangent space at the estimate. Robot corrections are solved afresh each pass.
   for (int pass = 0; pass < 3; ++pass) {
     double dx[6] = {0, 0, 0, 0, 0, 0};
     double dy[6] = {0, 0, 0, 0, 0, 0};
+    std::vector<std::array<double, 6>> dv(used.size(), std::array<double, 6>{});
     ceres::Problem problem;
-    int residuals = 0;
-    for (const UsedView& v : used) {
-      for (std::size_t i = 0; i < v.p_T.size(); ++i) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<HandEyeReprojection, 2, 6, 6>(
-                new HandEyeReprojection(v.p_T[i], v.uv[i], v.A, out.X, out.Y, k)),
-            new ceres::HuberLoss(huber_px), dx, dy);
-        residuals += 2;
-      }
-    }
+    const int residuals = buildProblem(problem, used, out.X, out.Y, k, noise, dx, dy, dv);
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::DENSE_QR;
     options.max_num_iterations = 200;
@@ -231,21 +307,16 @@ Refinement refine(const std::vector<UsedView>& used, const Eigen::Isometry3d& X0
     out.X = applyPerturbation(out.X, dx);
     out.Y = applyPerturbation(out.Y, dy);
     out.cost = summary.final_cost;
+    out.robot_corrections.clear();
+    for (const auto& d : dv) out.robot_corrections.push_back(Vector6(d.data()));
     const bool last = pass == 2 || (summary.iterations.size() <= 2 && pass > 0);
     if (!last) continue;
     if (with_covariance) {
-      // Re-linearised problem: evaluate at dx = dy = 0 about the updated X, Y.
-      ceres::Problem at_solution;
       double zx[6] = {0, 0, 0, 0, 0, 0};
       double zy[6] = {0, 0, 0, 0, 0, 0};
-      for (const UsedView& v : used) {
-        for (std::size_t i = 0; i < v.p_T.size(); ++i) {
-          at_solution.AddResidualBlock(
-              new ceres::AutoDiffCostFunction<HandEyeReprojection, 2, 6, 6>(
-                  new HandEyeReprojection(v.p_T[i], v.uv[i], v.A, out.X, out.Y, k)),
-              new ceres::HuberLoss(huber_px), zx, zy);
-        }
-      }
+      std::vector<std::array<double, 6>> zv = dv;  // corrections at their optimum
+      ceres::Problem at_solution;
+      buildProblem(at_solution, used, out.X, out.Y, k, noise, zx, zy, zv);
       ceres::Covariance::Options cov_options;
       cov_options.algorithm_type = ceres::DENSE_SVD;
       cov_options.null_space_rank = -1;
@@ -255,7 +326,9 @@ Refinement refine(const std::vector<UsedView>& used, const Eigen::Isometry3d& X0
         Eigen::Matrix<double, 6, 6, Eigen::RowMajor> Cx, Cy;
         covariance.GetCovarianceBlock(zx, zx, Cx.data());
         covariance.GetCovarianceBlock(zy, zy, Cy.data());
-        const double variance = 2.0 * out.cost / std::max(1, residuals - 12);
+        // A-posteriori variance factor: chi^2 / dof of the whitened residuals.
+        const int params = 12 + (noise.robotNoise() ? 6 * static_cast<int>(used.size()) : 0);
+        const double variance = 2.0 * out.cost / std::max(1, residuals - params);
         for (int i = 0; i < 6; ++i) {
           out.X_sigma[i] = std::sqrt(std::max(0.0, Cx(i, i) * variance));
           out.Y_sigma[i] = std::sqrt(std::max(0.0, Cy(i, i) * variance));
@@ -379,7 +452,9 @@ HandEyeResult calibrateHandEye(const CalibrationTarget& target, const CameraMode
       cv::cv2eigen(R, R_e);
       cv::cv2eigen(tvec, t_e);
       u.T_C_T = makePose(R_e, t_e);
-      u.A = options.setup == HandEyeSetup::kEyeInHand ? views[i].T_B_H.inverse() : views[i].T_B_H;
+      u.T_B_H = views[i].T_B_H;
+      u.eye_in_hand = options.setup == HandEyeSetup::kEyeInHand;
+      u.A = u.eye_in_hand ? views[i].T_B_H.inverse() : views[i].T_B_H;
       std::vector<cv::Point2d> proj;
       cv::projectPoints(obj, rvec, tvec, K, dist, proj);
       double sum = 0.0;
@@ -447,13 +522,18 @@ HandEyeResult calibrateHandEye(const CalibrationTarget& target, const CameraMode
   result.rms_px = requested.rms_px;
   result.best_start = options.method;
 
+  NoiseModel noise;
+  noise.pixel_sigma = options.pixel_sigma_px;
+  noise.huber_px = options.huber_px;
+  noise.robot_rotation_sigma = options.robot_rotation_sigma_deg * kDeg;
+  noise.robot_translation_sigma = options.robot_translation_sigma_m;
   if (options.refine) {
     double best_cost = std::numeric_limits<double>::infinity();
     Refinement best;
     for (ClosedFormResult& cf : result.closed_forms) {
       const bool is_requested = cf.method == options.method;
       if (!cf.ok || (!options.multi_start && !is_requested)) continue;
-      const Refinement r = refine(used, cf.X, cf.Y, k, options.huber_px, false);
+      const Refinement r = refine(used, cf.X, cf.Y, k, noise, false);
       cf.X_refined = r.X;
       cf.refined_rms_px = rmsOf(used, r.X, r.Y, k);
       if (progress) {
@@ -470,12 +550,15 @@ HandEyeResult calibrateHandEye(const CalibrationTarget& target, const CameraMode
       throw Error("calibrateHandEye", "every closed-form start failed; check poses and target");
     }
     // Final polish with the covariance.
-    best = refine(used, best.X, best.Y, k, options.huber_px, true);
+    best = refine(used, best.X, best.Y, k, noise, true);
     result.X = best.X;
     result.Y = best.Y;
     result.X_sigma = best.X_sigma;
     result.Y_sigma = best.Y_sigma;
     result.refined = true;
+    for (std::size_t j = 0; j < used.size(); ++j) {
+      result.views[used[j].index].robot_correction = best.robot_corrections[j];
+    }
     if (!best.covariance_ok) {
       result.warnings.push_back("refinement covariance is rank deficient; 3-sigma bounds unknown");
     }

@@ -14,6 +14,7 @@
 
 #include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,13 @@ struct HandEyeOptions {
   /// Also start the refinement from the other closed-form methods and keep the lowest cost.
   bool multi_start = true;
   double huber_px = 1.0;
+  /// Noise model of the refinement. Image points: pixel_sigma_px. Robot poses: with both sigmas
+  /// > 0 every view's pose gets a correction T_B_H Exp(dv) with this prior (errors in variables),
+  /// so inconsistent robot poses are not forced onto X; with 0 the robot poses are exact and the
+  /// refinement is a pure reprojection adjustment.
+  double pixel_sigma_px = 0.5;
+  double robot_rotation_sigma_deg = 0.1;
+  double robot_translation_sigma_m = 0.001;
   /// Relative motions rotating less than this count as pure translations (degenerate).
   double min_rotation_deg = 5.0;
   /// Rotation axes closer than this count as the same axis.
@@ -68,7 +76,9 @@ struct HandEyeViewResult {
   double closed_form_rms_px = 0.0;  // closed form of the chosen method
   double pnp_rms_px = 0.0;          // the view's own PnP pose (a lower bound)
   std::vector<Eigen::Vector2d> uv;
-  std::vector<Eigen::Vector2d> residual;  // detected - projected, px (final)
+  std::vector<Eigen::Vector2d> residual;  // detected - projected, px (final X, Y, nominal pose)
+  /// Correction of this view's robot pose by the refinement (rotation rad, translation m).
+  Vector6 robot_correction = Vector6::Zero();
 };
 
 /// Result of one closed-form method, with Y fitted to it and the reprojection RMS it gives.
