@@ -10,4 +10,9 @@ samfov_add_test(test_perception_apriltag
   DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag)
 samfov_add_test(test_perception_box
   SOURCES test_box_pose.cpp
-  DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag)
+  DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag
+  TIMEOUT 300)
+samfov_add_test(test_perception_tracking
+  SOURCES test_target_tracker.cpp test_tracked_detector.cpp
+  DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag
+  TIMEOUT 300)

@@ -1,0 +1,204 @@
+#include "samfov/perception/target_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "samfov/core/error.hpp"
+#include "samfov/core/rotation.hpp"
+#include "samfov/model/kinematics.hpp"
+
+namespace samfov {
+
+const char* toString(TargetStatus status) {
+  switch (status) {
+    case TargetStatus::kUnknown:
+      return "unknown";
+    case TargetStatus::kTracking:
+      return "tracking";
+    case TargetStatus::kLost:
+      return "lost";
+  }
+  return "unknown";
+}
+
+const char* toString(FrameResult result) {
+  switch (result) {
+    case FrameResult::kAccepted:
+      return "accepted";
+    case FrameResult::kRejectedOutlier:
+      return "rejected_outlier";
+    case FrameResult::kReinitialised:
+      return "reinitialised";
+    case FrameResult::kNoMeasurement:
+      return "no_measurement";
+    case FrameResult::kNoJointState:
+      return "no_joint_state";
+  }
+  return "unknown";
+}
+
+TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras,
+                             const TargetTrackerOptions& options)
+    : model_(model), cameras_(std::move(cameras)), options_(options) {
+  for (const CameraModel& cam : cameras_) {
+    int frame = -1;
+    if (cam.mount_frame == "platform") frame = model_.platform_frame;
+    if (cam.mount_frame == "lwr_flange") frame = model_.flange_frame;
+    if (frame < 0) {
+      throw Error(
+          "camera '" + cam.name + "'",
+          "mount_frame: expected 'platform' or 'lwr_flange', got '" + cam.mount_frame + "'");
+    }
+    mount_frames_.push_back(frame);
+  }
+}
+
+void TargetTracker::addJointState(std::int64_t t_ns, const VectorN& q) {
+  if (!joints_.empty() && t_ns <= joints_.back().first) return;  // out of order: ignored
+  if (!q.allFinite()) return;
+  joints_.emplace_back(t_ns, q);
+  while (joints_.size() > options_.joint_buffer_size) joints_.pop_front();
+}
+
+bool TargetTracker::jointStateAt(std::int64_t t_ns, VectorN* q) const {
+  if (joints_.empty() || t_ns < joints_.front().first || t_ns > joints_.back().first) return false;
+  const auto upper =
+      std::lower_bound(joints_.begin(), joints_.end(), t_ns,
+                       [](const auto& sample, std::int64_t t) { return sample.first < t; });
+  if (upper->first == t_ns) {
+    *q = upper->second;
+    return true;
+  }
+  const auto lower = upper - 1;
+  const double gap = 1e-9 * static_cast<double>(upper->first - lower->first);
+  if (gap > options_.max_joint_gap_s) return false;
+  const double s =
+      static_cast<double>(t_ns - lower->first) / static_cast<double>(upper->first - lower->first);
+  *q = (1.0 - s) * lower->second + s * upper->second;
+  return true;
+}
+
+bool TargetTracker::cameraPoseAt(int camera_index, std::int64_t t_ns, Eigen::Isometry3d* T_W_C) {
+  if (camera_index < 0 || camera_index >= static_cast<int>(cameras_.size())) return false;
+  VectorN q;
+  if (!jointStateAt(t_ns, &q)) return false;
+  forwardKinematics(model_, data_, q);
+  *T_W_C = framePose(model_, data_, mount_frames_[camera_index]) * cameras_[camera_index].T_mount_C;
+  return true;
+}
+
+FrameResult TargetTracker::fuse(TargetEstimate& target, const Eigen::Isometry3d& T_W_measured,
+                                const Eigen::Matrix3d& R_W, std::int64_t t_ns,
+                                bool orientation_known) {
+  const TargetEstimate now = at(target, t_ns);
+  const bool fresh = now.status != TargetStatus::kTracking;
+  if (!fresh) {
+    const double dp = (T_W_measured.translation() - target.T_W.translation()).norm();
+    const double dr = orientation_known
+                          ? rotationAngle(target.T_W.linear().transpose() * T_W_measured.linear())
+                          : 0.0;
+    if (dp > options_.position_gate_m || dr > options_.orientation_gate_rad) {
+      ++target.rejected;
+      ++target.consecutive_outliers;
+      if (target.consecutive_outliers < options_.reinit_after_outliers)
+        return FrameResult::kRejectedOutlier;
+      // The target itself moved: restart from this measurement.
+      target = TargetEstimate{};
+      target.T_W = T_W_measured;
+      target.position_covariance = R_W;
+      target.status = TargetStatus::kTracking;
+      target.last_update_ns = t_ns;
+      target.accepted = 1;
+      return FrameResult::kReinitialised;
+    }
+  }
+  target.consecutive_outliers = 0;
+  if (fresh) {
+    const int accepted = target.accepted, rejected = target.rejected;
+    target = TargetEstimate{};
+    target.accepted = accepted;
+    target.rejected = rejected;
+    target.T_W = T_W_measured;
+    target.position_covariance = R_W;
+  } else {
+    // Kalman update of a random-walk position; the same scalar gain blends the orientation.
+    const double dt = std::max(0.0, 1e-9 * static_cast<double>(t_ns - target.last_update_ns));
+    const Eigen::Matrix3d P = target.position_covariance +
+                              Eigen::Matrix3d::Identity() * options_.process_noise_m2_per_s * dt;
+    const Eigen::Matrix3d K = P * (P + R_W).inverse();
+    target.T_W.translation() += K * (T_W_measured.translation() - target.T_W.translation());
+    target.position_covariance = (Eigen::Matrix3d::Identity() - K) * P;
+    if (orientation_known) {
+      const double gain = std::clamp(K.trace() / 3.0, 0.0, 1.0);
+      const Eigen::Quaterniond q_est(target.T_W.linear());
+      const Eigen::Quaterniond q_meas =
+          alignedQuaternion(Eigen::Quaterniond(T_W_measured.linear()), q_est);
+      target.T_W.linear() = q_est.slerp(gain, q_meas).normalized().toRotationMatrix();
+    }
+  }
+  target.status = TargetStatus::kTracking;
+  target.last_update_ns = std::max(target.last_update_ns, t_ns);
+  ++target.accepted;
+  return FrameResult::kAccepted;
+}
+
+std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& frame) {
+  Eigen::Isometry3d T_W_C;
+  if (!cameraPoseAt(frame.camera_index, frame.exposure_ns, &T_W_C)) {
+    return {FrameResult::kNoJointState, FrameResult::kNoJointState};
+  }
+  const double floor2 = options_.min_measurement_std_m * options_.min_measurement_std_m;
+  FrameResult box_result = FrameResult::kNoMeasurement;
+  if (frame.box.ok()) {
+    const Eigen::Isometry3d T_W_O = T_W_C * frame.box.T_C_O;
+    // The translation covariance of T_C_O in C, carried to W; floored.
+    Eigen::Matrix3d R = T_W_C.linear() * frame.box.covariance.bottomRightCorner<3, 3>() *
+                        T_W_C.linear().transpose();
+    if (!R.allFinite() || R.trace() <= 0.0)
+      R = Eigen::Matrix3d::Identity() * options_.default_measurement_std_m *
+          options_.default_measurement_std_m;
+    R += Eigen::Matrix3d::Identity() * floor2;
+    box_result = fuse(box_, T_W_O, R, frame.exposure_ns, true);
+  }
+  FrameResult hole_result = FrameResult::kNoMeasurement;
+  if (frame.hole.found) {
+    Eigen::Isometry3d T_C_H = Eigen::Isometry3d::Identity();
+    T_C_H.translation() = frame.hole.center_C;
+    // A frame whose z is the hole axis (the axis is what matters; x is arbitrary but stable).
+    const Eigen::Vector3d z = frame.hole.axis_C.normalized();
+    const Eigen::Vector3d helper =
+        std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d x = (helper - helper.dot(z) * z).normalized();
+    T_C_H.linear().col(0) = x;
+    T_C_H.linear().col(1) = z.cross(x);
+    T_C_H.linear().col(2) = z;
+    const double std_m = frame.hole.method == HoleMethod::kDirect
+                             ? 4.0 * options_.default_measurement_std_m
+                             : options_.default_measurement_std_m;
+    const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * (std_m * std_m + floor2);
+    hole_result = fuse(hole_, T_W_C * T_C_H, R, frame.exposure_ns, false);
+  }
+  return {box_result, hole_result};
+}
+
+TargetEstimate TargetTracker::at(const TargetEstimate& target, std::int64_t now_ns) const {
+  TargetEstimate out = target;
+  if (target.status == TargetStatus::kUnknown) return out;
+  const double age = 1e-9 * static_cast<double>(now_ns - target.last_update_ns);
+  if (age > options_.lost_timeout_s) {
+    out.status = TargetStatus::kLost;
+    out.confidence = 0.0;
+    return out;
+  }
+  // Confidence grows with the accepted measurements, shrinks with outliers and age.
+  const double support = 1.0 - std::exp(-static_cast<double>(target.accepted) / 3.0);
+  const double outlier_penalty = 1.0 / (1.0 + target.consecutive_outliers);
+  out.confidence = support * outlier_penalty *
+                   std::exp(-std::max(0.0, age) / options_.confidence_time_constant_s);
+  return out;
+}
+
+TargetEstimate TargetTracker::box(std::int64_t now_ns) const { return at(box_, now_ns); }
+TargetEstimate TargetTracker::hole(std::int64_t now_ns) const { return at(hole_, now_ns); }
+
+}  // namespace samfov

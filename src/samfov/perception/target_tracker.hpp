@@ -1,0 +1,106 @@
+#pragma once
+/// @file
+/// World-frame tracking of the box and the hole from cam0 (platform) and cam1 (flange). Each
+/// camera frame carries its exposure timestamp; the tracker interpolates the joint states at that
+/// time (frames arrive after the sensor latency, when newer joint states are already buffered),
+/// carries the camera measurement into W through forward kinematics and the camera extrinsics,
+/// gates it against the current estimate (outlier rejection), and fuses it in a per-target
+/// Kalman filter (random-walk position, orientation blended with the same gain). Each target has
+/// a confidence, and is lost after a timeout without an accepted measurement.
+
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "samfov/core/types.hpp"
+#include "samfov/model/robot_data.hpp"
+#include "samfov/model/robot_model.hpp"
+#include "samfov/perception/box_pose.hpp"
+#include "samfov/perception/camera_model.hpp"
+#include "samfov/perception/hole_detector.hpp"
+
+namespace samfov {
+
+struct TargetTrackerOptions {
+  double position_gate_m = 0.03;      // a measurement farther than this from the estimate ...
+  double orientation_gate_rad = 0.1;  // ... or rotated more is an outlier
+  int reinit_after_outliers = 5;      // consecutive outliers that restart the track (target moved)
+  double process_noise_m2_per_s = 1e-6;  // random-walk variance rate of the target position
+  double min_measurement_std_m = 0.0005;
+  double default_measurement_std_m = 0.003;  // when a measurement has no covariance (hole)
+  double lost_timeout_s = 1.0;
+  double confidence_time_constant_s = 0.5;
+  double max_joint_gap_s = 0.05;  // joint samples around the exposure must be this close
+  std::size_t joint_buffer_size = 4000;
+};
+
+enum class TargetStatus { kUnknown, kTracking, kLost };
+const char* toString(TargetStatus status);
+
+enum class FrameResult {
+  kAccepted,
+  kRejectedOutlier,
+  kReinitialised,
+  kNoMeasurement,  // nothing usable in the frame
+  kNoJointState,   // the exposure time is outside the joint buffer (or a gap in it)
+};
+const char* toString(FrameResult result);
+
+struct TargetEstimate {
+  TargetStatus status = TargetStatus::kUnknown;
+  Eigen::Isometry3d T_W = Eigen::Isometry3d::Identity();  // T_W_O (box) or T_W_H (hole)
+  Eigen::Matrix3d position_covariance = Eigen::Matrix3d::Zero();
+  double confidence = 0.0;  // 0..1
+  std::int64_t last_update_ns = 0;
+  int accepted = 0;
+  int rejected = 0;
+  int consecutive_outliers = 0;
+};
+
+/// One processed camera frame.
+struct CameraFrame {
+  int camera_index = 0;          // index into the cameras given to the tracker
+  std::int64_t exposure_ns = 0;  // mid-exposure time
+  BoxPose box;                   // may have status kNoTags
+  HoleDetection hole;            // may be not found
+};
+
+class TargetTracker {
+ public:
+  /// `cameras[i].mount_frame` ("platform" | "lwr_flange") picks the robot frame they ride on.
+  TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras,
+                const TargetTrackerOptions& options = {});
+
+  /// Buffers a joint state; timestamps must increase.
+  void addJointState(std::int64_t t_ns, const VectorN& q);
+  /// Joint angles at time t by linear interpolation; false outside the buffer or across a gap.
+  bool jointStateAt(std::int64_t t_ns, VectorN* q) const;
+  /// Pose of camera i in W at time t.
+  bool cameraPoseAt(int camera_index, std::int64_t t_ns, Eigen::Isometry3d* T_W_C);
+
+  /// Fuses a frame; returns what happened to the box and to the hole measurement.
+  std::pair<FrameResult, FrameResult> addFrame(const CameraFrame& frame);
+
+  /// Estimates at time `now_ns` (confidence decays, status turns kLost after the timeout).
+  TargetEstimate box(std::int64_t now_ns) const;
+  TargetEstimate hole(std::int64_t now_ns) const;
+
+ private:
+  FrameResult fuse(TargetEstimate& target, const Eigen::Isometry3d& T_W_measured,
+                   const Eigen::Matrix3d& R_W, std::int64_t t_ns, bool orientation_known);
+  TargetEstimate at(const TargetEstimate& target, std::int64_t now_ns) const;
+
+  const RobotModel& model_;
+  RobotData data_;
+  std::vector<CameraModel> cameras_;
+  std::vector<int> mount_frames_;
+  TargetTrackerOptions options_;
+  std::deque<std::pair<std::int64_t, VectorN>> joints_;
+  TargetEstimate box_;
+  TargetEstimate hole_;
+};
+
+}  // namespace samfov

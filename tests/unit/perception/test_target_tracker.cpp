@@ -1,0 +1,154 @@
+// World-frame tracker: exposure-time joint interpolation under latency, FK + extrinsics fusion of
+// cam0 and cam1, outlier gating, re-initialisation, confidence and the lost timeout.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "samfov/core/rotation.hpp"
+#include "samfov/model/kinematics.hpp"
+#include "samfov/model/urdf_loader.hpp"
+#include "samfov/perception/camera_io.hpp"
+#include "samfov/perception/target_tracker.hpp"
+
+namespace samfov {
+namespace {
+
+struct Fixture {
+  RobotModel model = loadUrdf(defaultUrdfPath());
+  Scene scene = loadScene(defaultScenePath());
+  CameraModel cam0 = loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml");
+  CameraModel cam1 = loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam1.yaml");
+  RobotData data;
+
+  // A moving robot: base yaw at 20 deg/s, the arm swinging slowly.
+  VectorN q(double t) const {
+    VectorN q = VectorN::Zero();
+    q << 0.3 + 20.0 * M_PI / 180.0 * t, 0.2 + 0.1 * std::sin(t), 0.6, 0.0, -1.2 + 0.1 * std::cos(t),
+        0.0, 0.8, 0.1;
+    return q;
+  }
+  Eigen::Isometry3d cameraPose(int index, double t) {
+    forwardKinematics(model, data, q(t));
+    const CameraModel& cam = index == 0 ? cam0 : cam1;
+    const int frame = index == 0 ? model.platform_frame : model.flange_frame;
+    return framePose(model, data, frame) * cam.T_mount_C;
+  }
+  /// A camera measurement of the true box, with noise, at exposure time t.
+  CameraFrame frame(int index, double t, std::mt19937& rng, double noise_m = 0.0005) {
+    std::normal_distribution<double> n(0.0, noise_m);
+    CameraFrame f;
+    f.camera_index = index;
+    f.exposure_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    f.box.status = BoxPoseStatus::kOk;
+    f.box.T_C_O = cameraPose(index, t).inverse() * scene.T_W_O;
+    f.box.T_C_O.translation() += Eigen::Vector3d(n(rng), n(rng), n(rng));
+    f.box.covariance.setZero();
+    f.box.covariance.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * noise_m * noise_m;
+    f.box.covariance.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * 1e-6;
+    f.hole.found = true;
+    f.hole.method = HoleMethod::kPredictedRoi;
+    const Eigen::Isometry3d T_C_H = f.box.T_C_O * scene.T_O_H();
+    f.hole.center_C = T_C_H.translation();
+    f.hole.axis_C = T_C_H.linear().col(2);
+    return f;
+  }
+};
+
+TEST(TargetTracker, InterpolatesJointStatesAtTheExposureTimeUnderLatency) {
+  Fixture fx;
+  TargetTracker tracker(fx.model, {fx.cam0, fx.cam1});
+  std::mt19937 rng(3);
+  const double latency = 0.033, dt_joint = 0.001, frame_period = 1.0 / 30.0;
+  double next_frame = 0.1;
+  double worst_late = 0.0;
+  for (double t = 0.0; t < 2.0; t += dt_joint) {
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+    // A frame exposed at `next_frame` arrives `latency` later.
+    if (t >= next_frame + latency) {
+      const CameraFrame f = fx.frame(0, next_frame, rng);
+      EXPECT_EQ(tracker.addFrame(f).first, FrameResult::kAccepted);
+      // Peer: the pose a tracker that ignored the exposure time would compute.
+      const Eigen::Isometry3d wrong = fx.cameraPose(0, t) * f.box.T_C_O;
+      worst_late =
+          std::max(worst_late, (wrong.translation() - fx.scene.T_W_O.translation()).norm());
+      next_frame += frame_period;
+    }
+  }
+  const TargetEstimate box = tracker.box(static_cast<std::int64_t>(2.0e9));
+  EXPECT_EQ(box.status, TargetStatus::kTracking);
+  const double err = (box.T_W.translation() - fx.scene.T_W_O.translation()).norm();
+  const double rot_err = rotationAngle(box.T_W.linear().transpose() * fx.scene.T_W_O.linear());
+  EXPECT_LT(err, 0.0005);
+  EXPECT_LT(rot_err, 0.1 * M_PI / 180);
+  EXPECT_GT(worst_late, 0.005);  // 33 ms at 20 deg/s: the stamp matters
+  EXPECT_GT(box.confidence, 0.9);
+  const TargetEstimate hole = tracker.hole(static_cast<std::int64_t>(2.0e9));
+  EXPECT_LT((hole.T_W.translation() - fx.scene.T_W_H().translation()).norm(), 0.001);
+  EXPECT_LT(
+      std::acos(std::min(1.0, hole.T_W.linear().col(2).dot(fx.scene.T_W_H().linear().col(2)))),
+      0.01);
+  std::printf(
+      "[tracker] box error %.3f mm %.4f deg after 2 s; using arrival instead of exposure time: up "
+      "to %.2f mm\n",
+      1e3 * err, rot_err * 180 / M_PI, 1e3 * worst_late);
+
+  // Interpolation is linear between samples.
+  VectorN q;
+  ASSERT_TRUE(tracker.jointStateAt(static_cast<std::int64_t>(1.0005e9), &q));
+  EXPECT_LT((q - 0.5 * (fx.q(1.0) + fx.q(1.001))).norm(), 1e-6);
+  EXPECT_FALSE(tracker.jointStateAt(static_cast<std::int64_t>(5e9), &q));
+}
+
+TEST(TargetTracker, FusesBothCamerasAndRejectsOutliers) {
+  Fixture fx;
+  TargetTracker tracker(fx.model, {fx.cam0, fx.cam1});
+  std::mt19937 rng(4);
+  for (double t = 0.0; t <= 1.0 + 1e-9; t += 0.001)
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+  int accepted = 0;
+  for (int i = 0; i < 20; ++i) {
+    const auto r = tracker.addFrame(fx.frame(i % 2, 0.1 + 0.02 * i, rng));
+    accepted += r.first == FrameResult::kAccepted;
+  }
+  EXPECT_EQ(accepted, 20);  // cam0 and cam1 agree through FK and their extrinsics
+  const Eigen::Vector3d before = tracker.box(static_cast<std::int64_t>(0.5e9)).T_W.translation();
+
+  CameraFrame outlier = fx.frame(0, 0.55, rng);
+  outlier.box.T_C_O.translation() += Eigen::Vector3d(0.10, 0.0, 0.0);
+  EXPECT_EQ(tracker.addFrame(outlier).first, FrameResult::kRejectedOutlier);
+  const TargetEstimate after = tracker.box(static_cast<std::int64_t>(0.55e9));
+  EXPECT_LT((after.T_W.translation() - before).norm(), 1e-9);
+  EXPECT_EQ(after.rejected, 1);
+
+  // The box really moved: after a few consistent "outliers" the track restarts there.
+  bool reinitialised = false;
+  for (int i = 0; i < 5; ++i) {
+    CameraFrame moved = fx.frame(1, 0.6 + 0.02 * i, rng);
+    const Eigen::Isometry3d T_W_C = fx.cameraPose(1, 0.6 + 0.02 * i);
+    moved.box.T_C_O = T_W_C.inverse() * Eigen::Translation3d(0.2, 0.0, 0.0) * fx.scene.T_W_O;
+    reinitialised |= tracker.addFrame(moved).first == FrameResult::kReinitialised;
+  }
+  EXPECT_TRUE(reinitialised);
+  EXPECT_NEAR((tracker.box(static_cast<std::int64_t>(0.7e9)).T_W.translation() -
+               fx.scene.T_W_O.translation())
+                  .x(),
+              0.2, 0.003);
+
+  // Confidence decays with age; lost after the timeout.
+  const double c1 = tracker.box(static_cast<std::int64_t>(0.7e9)).confidence;
+  const double c2 = tracker.box(static_cast<std::int64_t>(1.2e9)).confidence;
+  EXPECT_GT(c1, c2);
+  EXPECT_EQ(tracker.box(static_cast<std::int64_t>(2.0e9)).status, TargetStatus::kLost);
+  EXPECT_EQ(tracker.box(static_cast<std::int64_t>(2.0e9)).confidence, 0.0);
+
+  // No joint state at the exposure time: the frame is refused, not fused with a guess.
+  CameraFrame future = fx.frame(0, 0.5, rng);
+  future.exposure_ns = static_cast<std::int64_t>(3e9);
+  EXPECT_EQ(tracker.addFrame(future).first, FrameResult::kNoJointState);
+  CameraFrame empty;
+  empty.exposure_ns = static_cast<std::int64_t>(0.5e9);
+  EXPECT_EQ(tracker.addFrame(empty).first, FrameResult::kNoMeasurement);
+}
+
+}  // namespace
+}  // namespace samfov
