@@ -217,7 +217,9 @@ TEST(BulletSimulator, VelocityModeSaturatesAtTorqueLimit) {
   }
   // Constant torque limit: qd_b(t) = tau_max t / M_bb.
   const double expected = params.base_torque_limit_Nm * sim.time() / data.M(0, 0);
-  EXPECT_NEAR(sim.trueQd()[0], expected, 0.03 * expected);
+  std::cout << "[sim] saturated base after " << sim.time() << " s: rate " << sim.trueQd()[0]
+            << " rad/s, tau_max t / M_bb = " << expected << " rad/s\n";
+  EXPECT_NEAR(sim.trueQd()[0], expected, 0.002 * expected);
 }
 
 // The yaw axis is vertical and M does not depend on q0, so the yaw momentum p0 = M.row(0) qd
@@ -309,8 +311,9 @@ TEST(BulletSimulator, CoulombFrictionActsOnTheTruth) {
     ASSERT_GT(rough.trueQd()[joint], 0.0);
     worst = std::max(worst, (rough.trueQ() - smooth.trueQ()).cwiseAbs().maxCoeff());
   }
+  std::cout << "[sim] Coulomb friction vs tau - F_c peer: max |dq| " << worst << " rad\n";
   EXPECT_GT(rough.trueQd()[joint], 0.6);  // it accelerated
-  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst, 1e-9);
 
   // Stiction: half the friction level from rest does not move the joint.
   rough.reset(bentPose());
