@@ -152,30 +152,6 @@ std::optional<TargetObservation> TargetDetector::detect(const GrayImageView& ima
   return impl_->detectAprilGrid(image, gray);
 }
 
-GrayImage loadGrayImage(const std::string& path) {
-  const cv::Mat mat = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  if (mat.empty()) throw Error(path, "cannot read the image (missing file or unknown format)");
-  GrayImage image;
-  image.width = mat.cols;
-  image.height = mat.rows;
-  image.pixels.resize(static_cast<std::size_t>(mat.cols) * mat.rows);
-  for (int r = 0; r < mat.rows; ++r)
-    std::copy(mat.ptr<std::uint8_t>(r), mat.ptr<std::uint8_t>(r) + mat.cols,
-              image.pixels.begin() + static_cast<std::ptrdiff_t>(r) * mat.cols);
-  return image;
-}
-
-void saveGrayImage(const std::string& path, const GrayImage& image) {
-  const cv::Mat mat = wrap(image.view());
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, mat);
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) throw Error(path, "cannot write the image");
-}
-
 std::vector<std::string> listImageFiles(const std::string& dir_or_glob) {
   namespace fs = std::filesystem;
   std::vector<std::string> files;

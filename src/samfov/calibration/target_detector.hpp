@@ -1,7 +1,7 @@
 #pragma once
 /// @file
-/// Finds a calibration target's points in a grey image, with sub-pixel refinement, and lists and
-/// loads the image files of a calibration run. No OpenCV in this header.
+/// Finds a calibration target's points in a grey image, with sub-pixel refinement, and lists the
+/// image files of a calibration run. No OpenCV in this header.
 
 #include <cstdint>
 #include <memory>
@@ -13,6 +13,7 @@
 
 #include "samfov/calibration/calibration_target.hpp"
 #include "samfov/perception/apriltag_detector.hpp"
+#include "samfov/perception/image_io.hpp"  // GrayImage, loadGrayImage
 
 namespace samfov {
 
@@ -65,19 +66,6 @@ class TargetDetector {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// An owned 8-bit grey image.
-struct GrayImage {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> pixels;  // row-major, stride = width
-  GrayImageView view() const { return {pixels.data(), width, height, width}; }
-};
-
-/// Loads any image cv::imread reads, converted to grey. Throws samfov::Error naming the file.
-GrayImage loadGrayImage(const std::string& path);
-/// Writes a grey image (PNG by the extension). Throws samfov::Error naming the file.
-void saveGrayImage(const std::string& path, const GrayImage& image);
 
 /// Image files of a folder (png, jpg, jpeg, bmp, tif, tiff, pgm, ppm; sorted by name), or of a
 /// glob pattern. Throws samfov::Error naming `dir_or_glob` when nothing matches.

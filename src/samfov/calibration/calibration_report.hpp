@@ -1,0 +1,46 @@
+#pragma once
+/// @file
+/// Output of the calibration tools: the OpenCV FileStorage YAML of DESIGN.md (the keys of
+/// perception's camera_io.hpp, so loadCameraCalibration reads it, then the calibration's own)
+/// and the report folder (tables, PNGs). No OpenCV in this header.
+
+#include <string>
+#include <vector>
+
+#include "samfov/calibration/hand_eye_calibration.hpp"
+#include "samfov/calibration/intrinsic_calibration.hpp"
+
+namespace samfov {
+
+/// camera_name, image_width/height, camera_matrix, distortion_coefficients (no extrinsics; read
+/// by loadCameraCalibration with T_mount_C = identity), then rms_px, opencv_rms_px, num_views_used,
+/// calibration_flags, intrinsics_stddev (fx fy cx cy k1 k2 p1 p2 k3), per_view_images,
+/// per_view_status, per_view_rms_px. Throws samfov::Error naming the file.
+void saveIntrinsicCalibration(const std::string& path, const IntrinsicResult& result,
+                              const std::string& camera_name);
+
+/// The intrinsics of `camera` with the extrinsics of `result`: T_F_C (eye-in-hand,
+/// mount_frame lwr_flange) or T_B_C (eye-to-hand, platform), then rms_px, the other unknown
+/// (T_B_T resp. T_E_T), X_sigma / Y_sigma (rotation rad, translation m), method, best_start,
+/// consistency, per-view images, status and RMS.
+void saveHandEyeCalibration(const std::string& path, const CameraModel& camera,
+                            const HandEyeResult& result);
+
+/// Report folder (created): per_view_errors.csv and .md, report.md (intrinsics, standard
+/// deviations, flags, warnings), coverage.png (points of every view over the image),
+/// residuals.png (residual vectors, magnified), undistorted.png (the first used view, original
+/// beside undistorted).
+void writeIntrinsicReport(const std::string& dir, const IntrinsicResult& result,
+                          const CalibrationTarget& target);
+
+/// Report folder: per_view_errors.csv and .md, report.md (X, Y, 3-sigma bounds, consistency,
+/// closed forms, warnings), residuals.png.
+void writeHandEyeReport(const std::string& dir, const HandEyeResult& result,
+                        const CameraModel& camera);
+
+/// A partial report when the solve failed: per_view_errors.csv/.md with the detection status of
+/// each image, and report.md with the error. Never throws (best effort).
+void writeFailureReport(const std::string& dir, const std::vector<std::string>& images,
+                        const std::vector<std::string>& status, const std::string& error);
+
+}  // namespace samfov
