@@ -6,9 +6,11 @@
 ee:                        # task 1: SE(3) quaternion impedance of the tool tip, eq. (18)
   K_P: [1000, 1000, 1000]  # N/m, translational stiffness (paper: ~1000)
   K_O: [60, 60, 60]        # Nm/rad, rotational stiffness (paper: ~60)
-  # N s/m (3), N m s/rad (3): near critical for Lambda_1 at the default bent configuration
-  # q_deg = [0, 0, -20, 0, 40, 0, 60, 0] (translational Lambda ~ 3-5 kg, rotational ~ 0.05 kg m^2).
-  K_D: [120, 120, 120, 4, 4, 4]
+  # N s/m (3), N m s/rad (3), from the closed-loop poles of Lambda_1 at the default bent
+  # configuration q_deg = [0, 0, -20, 0, 40, 0, 60, 0] (diag Lambda_1 ~ 10.8, 4.1, 5.0 kg and
+  # 0.15, 0.39, 7.4e-4 kg m^2): all modes zeta >= 0.45, fastest pole ~ -1000/s (stable at 1 kHz).
+  # The peg-axis inertia is tiny, hence 0.3 on z rotation (4 would put a pole at -5500/s).
+  K_D: [120, 90, 100, 6, 8, 0.3]
   feedforward: true        # Lambda_1 Vdot_ref + mu_11 V_ref (Dietrich & Ott 2020 tracking)
 yaw:                       # task 2: base-yaw regulation, eq. (19); damping acts on nu_2
   K_O: 40                  # Nm/rad
@@ -23,8 +25,8 @@ admittance:                # velocity-controlled base, eq. (21): M qdd_b,des + D
   D: 64                    # kg m^2/s (paper)
 safety:
   safe_damping: [20, 10, 10, 5, 5, 3, 1, 1]  # Nm s/rad, safe command tau = g - D qd
-  rank_loss_threshold: 1.0e-6  # normalised conditioning of J_3^aug below which: safe command
-  damping_threshold: 1.0e-3    # below this the task inverses Lambda_i are damped
+  rank_loss_threshold: 1.0e-7  # normalised conditioning of J_3^aug below which: safe command
+  damping_threshold: 1.0e-4    # below this the task inverses Lambda_i are damped (default q: 8e-4)
   damping_max: 1.0e-2          # relative damping at zero conditioning
   effort_scale: 1.0            # torque limits = effort_scale * URDF effort limits
 shaper:                    # minimum-jerk set-point shaping of the yaw reference

@@ -32,8 +32,8 @@ double largestFeasibleScale(const VectorN& base, const VectorN& d, const VectorN
 
 }  // namespace
 
-bool priorityScales(const VectorN& fixed, const VectorN* tau_task, int count,
-                    const VectorN& limits, int first_row, double* scales) {
+bool priorityScales(const VectorN& fixed, const VectorN* tau_task, int count, const VectorN& limits,
+                    int first_row, double* scales) {
   // Try, from the lowest priority up, keeping all higher tasks at full scale.
   for (int k = count - 1; k >= 0; --k) {
     VectorN base = fixed;

@@ -17,8 +17,8 @@ bool referencesFinite(const TaskReferences& references);
 /// if they cannot hold with it at 0, it stays 0 and the next higher task is scaled, and so on.
 /// Rows below `first_row` are not checked (the velocity base's admittance input). Returns false
 /// if even all-zero scales violate a limit (clipping is then needed).
-bool priorityScales(const VectorN& fixed, const VectorN* tau_task, int count,
-                    const VectorN& limits, int first_row, double* scales);
+bool priorityScales(const VectorN& fixed, const VectorN* tau_task, int count, const VectorN& limits,
+                    int first_row, double* scales);
 inline bool priorityScales(const VectorN& fixed, const VectorN (&tau_task)[3],
                            const VectorN& limits, int first_row, double (&scales)[3]) {
   return priorityScales(fixed, tau_task, 3, limits, first_row, scales);

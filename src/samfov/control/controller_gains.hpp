@@ -15,8 +15,11 @@ struct EeTaskGains {
   /// Rotational stiffness, diagonal in Ed's axes, Nm/rad (m = -K_O sin(theta) axis for small K).
   Eigen::Vector3d K_O = Eigen::Vector3d::Constant(60.0);
   /// Damping of the body-twist error [v; w] (linear first, E axes): N s/m, N m s/rad. Chosen
-  /// near critical for the tool-tip inertia Lambda_1 of the default bent configuration.
-  Vector6 K_D = (Vector6() << 120.0, 120.0, 120.0, 4.0, 4.0, 4.0).finished();
+  /// from the closed-loop poles of Lambda_1 at the default bent configuration (diag Lambda_1 ~
+  /// 10.8, 4.1, 5.0 kg; 0.15, 0.39, 7.4e-4 kg m^2): every mode damped (zeta >= 0.45) and the
+  /// fastest pole ~ -1000/s, so a 1 kHz loop stays stable. The tiny inertia about the peg axis
+  /// needs the small z-rotation damping; 4 Nms/rad there would put a pole at -5500/s.
+  Vector6 K_D = (Vector6() << 120.0, 90.0, 100.0, 6.0, 8.0, 0.3).finished();
   /// Use the tracking feed-forward Lambda_1 Vdot_ref + mu_11 V_ref (Dietrich & Ott 2020).
   bool feedforward = true;
 };
@@ -48,12 +51,14 @@ struct AdmittanceGains {
 struct SafetyGains {
   /// Joint damping of the safe command tau = g - D qd, Nm s/rad (index 0: base yaw).
   VectorN safe_damping = (VectorN() << 20.0, 10.0, 10.0, 5.0, 5.0, 3.0, 1.0, 1.0).finished();
-  /// Rank-loss threshold on the normalised conditioning of J_3^aug: the smallest fraction of a
-  /// task row's M^-1-norm left after projecting out the higher-priority rows (1 = orthogonal,
-  /// 0 = dependent; the square of the sine of the angle). Below it: safe command.
-  double rank_loss_threshold = 1e-6;
+  /// Rank-loss threshold on the normalised conditioning of J_3^aug, the minimum over the tasks
+  /// of: for task 1, the smallest Cholesky pivot of J1 M^-1 J1^T over its largest diagonal entry
+  /// (linear rows scaled by 1/0.5 m); for tasks 2 and 3, the fraction of the row's M^-1-norm left
+  /// after projecting out the higher-priority rows (sin^2 of the angle). Default configuration
+  /// ~8e-4; it falls like the square of the bend towards the straight arm (0). Below: safe command.
+  double rank_loss_threshold = 1e-7;
   /// Below this conditioning the task inverses Lambda_i (never the projectors) are damped.
-  double damping_threshold = 1e-3;
+  double damping_threshold = 1e-4;
   /// Largest relative damping added to Lambda_i^-1 (reached at zero conditioning).
   double damping_max = 1e-2;
   /// Torque limits as a fraction of the URDF effort limits.

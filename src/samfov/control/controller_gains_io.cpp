@@ -92,21 +92,21 @@ ControllerGains readControllerGains(const yaml::Node& node, const ControllerGain
     s.requireOnlyKeys({"safe_damping", "rank_loss_threshold", "damping_threshold", "damping_max",
                        "effort_scale"});
     g.safety.safe_damping = diagonal<kDof>(s, "safe_damping", g.safety.safe_damping);
-    g.safety.rank_loss_threshold =
-        positive(s, "rank_loss_threshold", g.safety.rank_loss_threshold);
+    g.safety.rank_loss_threshold = positive(s, "rank_loss_threshold", g.safety.rank_loss_threshold);
     g.safety.damping_threshold = positive(s, "damping_threshold", g.safety.damping_threshold);
     g.safety.damping_max = nonNegative(s, "damping_max", g.safety.damping_max);
     g.safety.effort_scale = positive(s, "effort_scale", g.safety.effort_scale);
     if (g.safety.rank_loss_threshold >= 1.0) {
       s["rank_loss_threshold"].fail("expected a number in (0, 1)");
     }
-    if (g.safety.damping_threshold >= 1.0) s["damping_threshold"].fail("expected a number in (0, 1)");
+    if (g.safety.damping_threshold >= 1.0)
+      s["damping_threshold"].fail("expected a number in (0, 1)");
     if (g.safety.effort_scale > 1.0) s["effort_scale"].fail("expected a number in (0, 1]");
   }
   if (node.has("shaper")) {
     const yaml::Node sh = node["shaper"];
-    sh.requireOnlyKeys({"max_rate_deg_s", "max_accel_deg_s2", "min_duration_s",
-                        "joint_limit_margin_deg"});
+    sh.requireOnlyKeys(
+        {"max_rate_deg_s", "max_accel_deg_s2", "min_duration_s", "joint_limit_margin_deg"});
     g.shaper.max_rate = positive(sh, "max_rate_deg_s", g.shaper.max_rate / kDegToRad) * kDegToRad;
     g.shaper.max_accel =
         positive(sh, "max_accel_deg_s2", g.shaper.max_accel / kDegToRad) * kDegToRad;

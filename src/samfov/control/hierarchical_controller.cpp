@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -20,6 +21,9 @@ using RowVectorN = Eigen::Matrix<double, 1, kDof>;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Length that makes the tool tip's linear Jacobian rows comparable to its angular ones (about
+// half the LWR's reach), m.
+constexpr double kCharacteristicLength = 0.5;
 
 // Relative damping of a task inverse from its conditioning (0 when well conditioned, rising
 // smoothly to damping_max at zero conditioning).
@@ -96,16 +100,22 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
 
   // ---- Task 1: Jbar_1 = J1 (N_1 = I). Projector P1 = J1^{M+} J1, undamped.
   const Matrix86 Y1 = Minv * w.J1.transpose();  // M^-1 J1^T
-  const Matrix6 X1 = w.J1 * Y1;                  // Lambda_1^-1
+  const Matrix6 X1 = w.J1 * Y1;                 // Lambda_1^-1
   const Eigen::LLT<Matrix6> llt_X1(X1);
-  double cond1 = 1.0;
-  {
+  // Conditioning of task 1: the smallest Cholesky pivot of X1 relative to its largest diagonal
+  // entry, with the linear rows made unitless by a characteristic length (a vanishing Jacobian
+  // row, as near the straight-hanging arm, must show; a per-row normalisation would hide it).
+  double cond1 = 0.0;
+  if (llt_X1.info() == Eigen::Success) {
     const Matrix6 L = llt_X1.matrixL();
+    double largest = 0.0, smallest = std::numeric_limits<double>::infinity();
     for (int k = 0; k < 6; ++k) {
-      const double ratio = L(k, k) * L(k, k) / X1(k, k);
-      cond1 = std::min(cond1, ratio);
+      const double row_scale = k < 3 ? 1.0 / (kCharacteristicLength * kCharacteristicLength) : 1.0;
+      largest = std::max(largest, X1(k, k) * row_scale);
+      smallest = std::min(smallest, L(k, k) * L(k, k) * row_scale);
     }
-    if (llt_X1.info() != Eigen::Success || !std::isfinite(cond1)) cond1 = 0.0;
+    cond1 = largest > 0.0 ? smallest / largest : 0.0;
+    if (!std::isfinite(cond1)) cond1 = 0.0;
   }
   if (cond1 < gains_.safety.rank_loss_threshold) {
     w.conditioning = cond1;
@@ -136,8 +146,8 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
   const double Lambda2_dot = -Lambda2 * X2_dot * Lambda2;
   w.Jbar2_pinv = Y2 * Lambda2;  // Jbar_2^{M+}
   P.noalias() += w.Jbar2_pinv * Jbar2;
-  P_dot.noalias() += Y2_dot * (Lambda2 * Jbar2) + Y2 * (Lambda2_dot * Jbar2) +
-                     w.Jbar2_pinv * Jbar2_dot;
+  P_dot.noalias() +=
+      Y2_dot * (Lambda2 * Jbar2) + Y2 * (Lambda2_dot * Jbar2) + w.Jbar2_pinv * Jbar2_dot;
   w.N3_T = MatrixN::Identity() - P;
 
   // ---- Task 3: J3 = e_3^T.
@@ -173,8 +183,7 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
     w.Lambda.topLeftCorner<6, 6>() = Lambda1;
   }
   w.Lambda(kTask2Row, kTask2Row) = 1.0 / (X2 + w.damping[1] * Minv(0, 0));
-  w.Lambda(kTask3Row, kTask3Row) =
-      1.0 / (X3 + w.damping[2] * Minv(kElbowJoint, kElbowJoint));
+  w.Lambda(kTask3Row, kTask3Row) = 1.0 / (X3 + w.damping[2] * Minv(kElbowJoint, kElbowJoint));
 
   // Jbar^-1 = M^-1 Jbar^T blkdiag(Lambda_i) (an identity of the decoupling, (11)).
   w.Jbar_inv.leftCols<6>() = Y1 * w.Lambda.topLeftCorner<6, 6>();
@@ -182,9 +191,8 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
   w.Jbar_inv.col(kTask3Row) = Y3 * w.Lambda(kTask3Row, kTask3Row);
 
   // mu = Jbar^-T (C - M Jbar^-1 Jbardot) Jbar^-1 (12).
-  const MatrixN JbarDot_JbarInv = w.Jbar_dot * w.Jbar_inv;
   MatrixN inner = w.C_w;
-  inner.noalias() -= w.M_w * (w.Jbar_inv * JbarDot_JbarInv);
+  inner.noalias() -= w.M_w * (w.Jbar_inv * w.Jbar_dot);
   const MatrixN inner_JbarInv = inner * w.Jbar_inv;
   w.mu.noalias() = w.Jbar_inv.transpose() * inner_JbarInv;
   w.nu.noalias() = w.Jbar * qd;
@@ -211,8 +219,8 @@ ControlStatus HierarchicalController::step(const RobotState& state,
   const Eigen::Matrix3d R_W_E = w.T_W_E.linear();
   const Eigen::Matrix3d R_W_Ed = references.T_W_Ed.linear();
   const Eigen::Matrix3d R_e = R_W_Ed.transpose() * R_W_E;  // R_Ed_E
-  const Eigen::Vector3d p_e = R_W_Ed.transpose() * (w.T_W_E.translation() -
-                                                    references.T_W_Ed.translation());  // in Ed
+  const Eigen::Vector3d p_e =
+      R_W_Ed.transpose() * (w.T_W_E.translation() - references.T_W_Ed.translation());  // in Ed
   const Eigen::Quaterniond quat_e =
       orientationError(Eigen::Quaterniond(R_W_Ed), Eigen::Quaterniond(R_W_E));
   const double eta = quat_e.w();

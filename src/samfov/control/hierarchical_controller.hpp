@@ -45,8 +45,8 @@ struct HierarchicalWorkspace {
   MatrixN Jbar_inv = MatrixN::Zero();  // M_w^-1 Jbar^T blkdiag(Lambda_i)
   Eigen::Matrix<double, kDof, 6> J1_pinv = Eigen::Matrix<double, kDof, 6>::Zero();  // J1^{M+}
   VectorN Jbar2_pinv = VectorN::Zero();  // Jbar_2^{M+} (undamped, as in the projector N_3)
-  MatrixN N2_T = MatrixN::Identity();  // N_2^T = I - J1^{M+} J1, (7)
-  MatrixN N3_T = MatrixN::Identity();  // N_3^T = I - J2aug^{M+} J2aug
+  MatrixN N2_T = MatrixN::Identity();    // N_2^T = I - J1^{M+} J1, (7)
+  MatrixN N3_T = MatrixN::Identity();    // N_3^T = I - J2aug^{M+} J2aug
   MatrixN Lambda = MatrixN::Zero();  // blkdiag(Lambda_1, Lambda_2, Lambda_3) as used (maybe damped)
   MatrixN mu = MatrixN::Zero();      // (12)
   VectorN nu = VectorN::Zero();      // Jbar qd

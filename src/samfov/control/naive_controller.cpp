@@ -77,8 +77,7 @@ ControlStatus NaiveController::step(const RobotState& state, const TaskReference
   tau_tasks[0] = J1.transpose() * F1;
   tau_tasks[1].setZero();
   const double yaw_error = std::remainder(q[0] - references.yaw_d, 2.0 * 3.14159265358979323846);
-  tau_tasks[1][0] =
-      -gains_.yaw.K_O * yaw_error - gains_.yaw.K_D * (qd[0] - references.yaw_rate_d);
+  tau_tasks[1][0] = -gains_.yaw.K_O * yaw_error - gains_.yaw.K_D * (qd[0] - references.yaw_rate_d);
   tau_tasks[1][kElbowJoint] = -gains_.elbow.K_D * qd[kElbowJoint];
 
   VectorN fixed = g;

@@ -56,8 +56,8 @@ void MinimumJerkShaper::setTarget(double target) {
   const double v_max = std::max(gains_.max_rate, 1e-9);
   const double a_max = std::max(gains_.max_accel, 1e-9);
   // Rest-to-rest minimum jerk peaks: rate 1.875 h / T, acceleration 5.7735 h / T^2.
-  double T = std::max({gains_.min_duration, 1.875 * h / v_max, std::sqrt(5.7735 * h / a_max),
-                       1e-3});
+  double T =
+      std::max({gains_.min_duration, 1.875 * h / v_max, std::sqrt(5.7735 * h / a_max), 1e-3});
   for (int iteration = 0; iteration < 60; ++iteration) {
     quinticCoefficients(p0, v0, a0, target, T, coeff_);
     double peak_rate = 0.0, peak_accel = 0.0;
@@ -117,8 +117,7 @@ YawRange rangeFrom(double q0, double q1, double a1_per_yaw, double base_lower, d
 YawRange followableYawRange(const RobotModel& model, const VectorN& q, double margin) {
   const JointLimits& base = model.bodies[0].limits;
   const JointLimits& a1 = model.bodies[1].limits;
-  return rangeFrom(q[0], q[1], a1PerYaw(model), base.lower, base.upper, a1.lower, a1.upper,
-                   margin);
+  return rangeFrom(q[0], q[1], a1PerYaw(model), base.lower, base.upper, a1.lower, a1.upper, margin);
 }
 
 YawReferenceGenerator::YawReferenceGenerator(const RobotModel& model, const ShaperGains& gains)

@@ -1,0 +1,4 @@
+samfov_add_test(test_control
+  SOURCES decoupling_test.cpp closed_loop_test.cpp safety_test.cpp gains_and_shaper_test.cpp
+  DEPS samfov::control samfov::model samfov::core
+  TIMEOUT 300)

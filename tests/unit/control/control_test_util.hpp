@@ -1,0 +1,85 @@
+#pragma once
+// Shared helpers of the control tests: the SAM model, a bent default configuration and an RK4
+// integration of the model's own forward dynamics qdd = M^-1 (tau - C qd - g).
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+#include "samfov/core/types.hpp"
+#include "samfov/model/dynamics.hpp"
+#include "samfov/model/kinematics.hpp"
+#include "samfov/model/robot_data.hpp"
+#include "samfov/model/robot_model.hpp"
+#include "samfov/model/urdf_loader.hpp"
+
+namespace samfov::test {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+inline const RobotModel& samModel() {
+  static const RobotModel model = loadUrdf(defaultUrdfPath());
+  return model;
+}
+
+/// SAM with the arm mounted 0.3 m off the yaw axis. In models/sam.urdf the arm hangs on the yaw
+/// axis, so the yaw and A1 axes are collinear and a base torque cannot accelerate the tool tip at
+/// all (J1 M^-1 e_0 = 0 identically); the off-axis mount, like the real SAM's, couples them, so
+/// the decoupling is exercised in general and the naive baseline shows its flaw.
+inline const RobotModel& offsetMountModel() {
+  static const RobotModel model = [] {
+    std::ifstream file(defaultUrdfPath());
+    std::stringstream text;
+    text << file.rdbuf();
+    std::string xml = text.str();
+    const std::string mount = "<origin xyz=\"0 0 -0.15\" rpy=\"3.14159265358979 0 0\"/>";
+    const std::size_t at = xml.find(mount);
+    if (at == std::string::npos) throw std::runtime_error("lwr_mount origin not found in URDF");
+    xml.replace(at, mount.size(), "<origin xyz=\"0.3 0 -0.15\" rpy=\"3.14159265358979 0 0\"/>");
+    return loadUrdfString(xml, "sam_offset_mount.urdf");
+  }();
+  return model;
+}
+
+/// q_deg = [0, 0, -20, 0, 40, 0, 60, 0]: bent, away from singularities (tool tip ~ (0.475, 0,
+/// 0.37) m, peg pointing down).
+inline VectorN bentConfiguration() {
+  VectorN q;
+  q << 0, 0, -20, 0, 40, 0, 60, 0;
+  return q * kDeg;
+}
+
+inline VectorN forwardDynamics(const RobotModel& model, RobotData& data, const VectorN& q,
+                               const VectorN& qd, const VectorN& tau) {
+  computeAllTerms(model, data, q, qd);
+  return data.M.llt().solve(tau - data.C * qd - data.g);
+}
+
+/// One RK4 step of the rigid-body dynamics; `torque(q, qd)` is evaluated at every stage.
+inline void rk4Step(const RobotModel& model, RobotData& data, double dt, VectorN& q, VectorN& qd,
+                    const std::function<VectorN(const VectorN&, const VectorN&)>& torque) {
+  const auto f = [&](const VectorN& qq, const VectorN& vv) {
+    return forwardDynamics(model, data, qq, vv, torque(qq, vv));
+  };
+  const VectorN k1v = f(q, qd);
+  const VectorN k1q = qd;
+  const VectorN k2v = f(q + 0.5 * dt * k1q, qd + 0.5 * dt * k1v);
+  const VectorN k2q = qd + 0.5 * dt * k1v;
+  const VectorN k3v = f(q + 0.5 * dt * k2q, qd + 0.5 * dt * k2v);
+  const VectorN k3q = qd + 0.5 * dt * k2v;
+  const VectorN k4v = f(q + dt * k3q, qd + dt * k3v);
+  const VectorN k4q = qd + dt * k3v;
+  q += dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q);
+  qd += dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+}
+
+inline double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / std::max(b.norm(), 1e-300);
+}
+
+}  // namespace samfov::test
