@@ -17,14 +17,17 @@ double GaussianStream::next() {
     has_spare_ = false;
     return spare_;
   }
-  // Uniforms in (0, 1] and [0, 1) from the top 53 bits.
-  const double u1 = (static_cast<double>(nextBits() >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(nextBits() >> 11) * 0x1.0p-53;
-  const double radius = std::sqrt(-2.0 * std::log(u1));
-  const double angle = 2.0 * M_PI * u2;
-  spare_ = radius * std::sin(angle);
+  // Marsaglia's polar method: uniforms in (-1, 1) from the top 53 bits.
+  double x, y, s;
+  do {
+    x = static_cast<double>(nextBits() >> 11) * 0x1.0p-52 - 1.0;
+    y = static_cast<double>(nextBits() >> 11) * 0x1.0p-52 - 1.0;
+    s = x * x + y * y;
+  } while (s >= 1.0 || s == 0.0);
+  const double scale = std::sqrt(-2.0 * std::log(s) / s);
+  spare_ = y * scale;
   has_spare_ = true;
-  return radius * std::cos(angle);
+  return x * scale;
 }
 
 namespace {
@@ -66,30 +69,36 @@ std::vector<float> motionBlur(const std::vector<float>& rgb, int width, int heig
   return out;
 }
 
-inline std::uint8_t quantise(double value) {
-  return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+// Round half up and clip to [0, 255] (values are > -256, so truncation after +256.5 floors).
+inline std::uint8_t quantise(float value) {
+  const int v = static_cast<int>(value + 256.5f) - 256;
+  return static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
 }
 
 }  // namespace
 
-void applySensorEffects(const std::vector<std::uint8_t>& rgba, int width, int height,
+void applySensorEffects(const std::uint32_t* packed_rgb, std::size_t stride, int width, int height,
                         const RenderOptions& options, RenderResult* result) {
   const std::size_t n = static_cast<std::size_t>(width) * height;
   result->rgb.resize(3 * n);
   result->gray.resize(n);
   std::vector<float> rgb(3 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    for (int ch = 0; ch < 3; ++ch) rgb[3 * i + ch] = rgba[4 * i + ch];
+    const std::uint32_t p = packed_rgb[i * stride];
+    rgb[3 * i] = static_cast<float>(p & 0xFFu);
+    rgb[3 * i + 1] = static_cast<float>((p >> 8) & 0xFFu);
+    rgb[3 * i + 2] = static_cast<float>((p >> 16) & 0xFFu);
   }
   if (options.motion_blur_px > 0.0) {
     rgb = motionBlur(rgb, width, height, options.motion_blur_px, options.motion_blur_angle_rad);
   }
   GaussianStream noise(options.seed);
   const bool noisy = options.noise_std > 0.0;
+  const float sigma = static_cast<float>(options.noise_std);
   for (std::size_t i = 0; i < n; ++i) {
-    const double e = noisy ? options.noise_std * noise.next() : 0.0;
+    const float e = noisy ? sigma * static_cast<float>(noise.next()) : 0.0f;
     const float* p = &rgb[3 * i];
-    const double luma = 0.299 * p[0] + 0.587 * p[1] + 0.114 * p[2];
+    const float luma = 0.299f * p[0] + 0.587f * p[1] + 0.114f * p[2];
     result->gray[i] = quantise(luma + e);
     for (int ch = 0; ch < 3; ++ch) result->rgb[3 * i + ch] = quantise(p[ch] + e);
   }

@@ -10,14 +10,15 @@
 
 namespace samfov::render_detail {
 
-/// Fills result->rgb and result->gray from an RGBA8 image (exposure already applied):
-/// blur (if options.motion_blur_px > 0), then one noise sample per pixel shared by R, G, B and
-/// grey (if options.noise_std > 0), then rounding and clipping to [0, 255].
-void applySensorEffects(const std::vector<std::uint8_t>& rgba, int width, int height,
+/// Fills result->rgb and result->gray from packed RGB8 pixels (r | g << 8 | b << 16, one per
+/// `stride` words, exposure already applied): blur (if options.motion_blur_px > 0), then one
+/// noise sample per pixel shared by R, G, B and grey (if options.noise_std > 0), then rounding
+/// and clipping to [0, 255].
+void applySensorEffects(const std::uint32_t* packed_rgb, std::size_t stride, int width, int height,
                         const RenderOptions& options, RenderResult* result);
 
-/// The seeded N(0, 1) stream used for the noise (SplitMix64 + Box-Muller): identical on every
-/// platform for a given seed.
+/// The seeded N(0, 1) stream used for the noise (SplitMix64 + Marsaglia's polar method): identical
+/// on every platform for a given seed.
 class GaussianStream {
  public:
   explicit GaussianStream(std::uint64_t seed) : state_(seed ^ 0x9E3779B97F4A7C15ull) {}

@@ -91,24 +91,15 @@ uniform usampler2D u_depth_label;
 uniform sampler2D u_map;
 uniform int u_use_map;
 uniform int u_k;
+uniform vec2 u_hi_size;
 uniform ivec2 u_hi_max;
 uniform float u_exposure;
 uniform vec3 u_background;
-layout(location = 0) out vec4 o_color;
-layout(location = 1) out uvec2 o_depth_label;
-// Bilinear interpolation at continuous texel coordinate p (texel centres at i + 0.5), done by
-// hand with texelFetch: exact in float, independent of the driver's filtering precision.
-vec3 bilinear(vec2 p) {
-  vec2 q = p - 0.5;
-  vec2 f = floor(q);
-  vec2 w = q - f;
-  ivec2 i0 = clamp(ivec2(f), ivec2(0), u_hi_max);
-  ivec2 i1 = clamp(ivec2(f) + 1, ivec2(0), u_hi_max);
-  vec3 c00 = texelFetch(u_color, i0, 0).rgb;
-  vec3 c10 = texelFetch(u_color, ivec2(i1.x, i0.y), 0).rgb;
-  vec3 c01 = texelFetch(u_color, ivec2(i0.x, i1.y), 0).rgb;
-  vec3 c11 = texelFetch(u_color, i1, 0).rgb;
-  return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
+// x: RGB8 packed (r | g << 8 | b << 16), y: float bits of the depth, z: label.
+layout(location = 0) out uvec4 o_packed;
+uint packColor(vec3 c) {
+  uvec3 q = uvec3(floor(clamp(c, 0.0, 1.0) * 255.0 + 0.5));
+  return q.r | (q.g << 8) | (q.b << 16);
 }
 void main() {
   ivec2 pixel = ivec2(gl_FragCoord.xy);
@@ -124,15 +115,15 @@ void main() {
   } else {
     vec2 source = texelFetch(u_map, pixel, 0).rg;
     if (source.x < -1.0e29) {
-      o_color = vec4(clamp(u_background * u_exposure, 0.0, 1.0), 1.0);
-      o_depth_label = uvec2(0u, 0u);
+      o_packed = uvec4(packColor(u_background * u_exposure), 0u, 0u, 0u);
       return;
     }
     vec2 centre = k * (source + 0.5);
     float half_span = 0.5 * (k - 1.0);
     for (int a = 0; a < u_k; ++a) {
       for (int b = 0; b < u_k; ++b) {
-        sum += bilinear(centre + vec2(float(a) - half_span, float(b) - half_span));
+        sum += texture(u_color, (centre + vec2(float(a) - half_span, float(b) - half_span)) /
+                                    u_hi_size).rgb;
       }
     }
     hi = clamp(ivec2(floor(centre)), ivec2(0), u_hi_max);
@@ -148,21 +139,20 @@ void main() {
     uvec2 s10 = texelFetch(u_depth_label, ivec2(i1.x, i0.y), 0).rg;
     uvec2 s01 = texelFetch(u_depth_label, ivec2(i0.x, i1.y), 0).rg;
     uvec2 s11 = texelFetch(u_depth_label, i1, 0).rg;
-    o_color = vec4(clamp(sum / (k * k) * u_exposure, 0.0, 1.0), 1.0);
-    o_depth_label = nearest;
+    uvec2 depth_label = nearest;
     if (s00.y == nearest.y && s10.y == nearest.y && s01.y == nearest.y && s11.y == nearest.y) {
       vec4 z = vec4(uintBitsToFloat(s00.x), uintBitsToFloat(s10.x), uintBitsToFloat(s01.x),
                     uintBitsToFloat(s11.x));
       if (all(greaterThan(z, vec4(0.0)))) {
         vec4 inv = 1.0 / z;
         float inv_z = mix(mix(inv.x, inv.y, w.x), mix(inv.z, inv.w, w.x), w.y);
-        o_depth_label = uvec2(floatBitsToUint(1.0 / inv_z), nearest.y);
+        depth_label = uvec2(floatBitsToUint(1.0 / inv_z), nearest.y);
       }
     }
+    o_packed = uvec4(packColor(sum / (k * k) * u_exposure), depth_label, 0u);
     return;
   }
-  o_color = vec4(clamp(sum / (k * k) * u_exposure, 0.0, 1.0), 1.0);
-  o_depth_label = texelFetch(u_depth_label, hi, 0).rg;
+  o_packed = uvec4(packColor(sum / (k * k) * u_exposure), texelFetch(u_depth_label, hi, 0).rg, 0u);
 }
 )";
 
@@ -206,7 +196,7 @@ class Pipeline {
   GLuint scene_program_ = 0, resolve_program_ = 0, empty_vao_ = 0;
   GLuint hi_fbo_ = 0, hi_color_ = 0, hi_depth_label_ = 0, hi_depth_ = 0;
   int hi_width_ = 0, hi_height_ = 0;
-  GLuint out_fbo_ = 0, out_color_ = 0, out_depth_label_ = 0;
+  GLuint out_fbo_ = 0, out_packed_ = 0;
   int out_width_ = 0, out_height_ = 0;
   GLuint map_texture_ = 0;
   std::unique_ptr<LensMap> map_;
@@ -277,18 +267,12 @@ void Pipeline::ensureHiRes(int width, int height) {
 
 void Pipeline::ensureOutput(int width, int height) {
   if (width == out_width_ && height == out_height_) return;
-  if (out_color_ != 0) glDeleteRenderbuffers(1, &out_color_);
-  if (out_depth_label_ != 0) glDeleteRenderbuffers(1, &out_depth_label_);
-  glGenRenderbuffers(1, &out_color_);
-  glBindRenderbuffer(GL_RENDERBUFFER, out_color_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-  glGenRenderbuffers(1, &out_depth_label_);
-  glBindRenderbuffer(GL_RENDERBUFFER, out_depth_label_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RG32UI, width, height);
+  if (out_packed_ != 0) glDeleteRenderbuffers(1, &out_packed_);
+  glGenRenderbuffers(1, &out_packed_);
+  glBindRenderbuffer(GL_RENDERBUFFER, out_packed_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32UI, width, height);
   glBindFramebuffer(GL_FRAMEBUFFER, out_fbo_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, out_color_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER,
-                            out_depth_label_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, out_packed_);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
     throw Error("render: output framebuffer", "incomplete");
   }
@@ -364,7 +348,7 @@ RenderResult Pipeline::run(const CameraModel& cam, const RenderOptions& options,
 
   // Pass 2: lens remap + box filter + exposure, at the output resolution.
   glBindFramebuffer(GL_FRAMEBUFFER, out_fbo_);
-  glDrawBuffers(2, buffers);
+  glDrawBuffers(1, buffers);
   glViewport(0, 0, cam.width, cam.height);
   glDisable(GL_DEPTH_TEST);
   glUseProgram(resolve_program_);
@@ -380,6 +364,7 @@ RenderResult Pipeline::run(const CameraModel& cam, const RenderOptions& options,
   glUniform1i(rloc("u_map"), 2);
   glUniform1i(rloc("u_use_map"), map.identity ? 0 : 1);
   glUniform1i(rloc("u_k"), k);
+  glUniform2f(rloc("u_hi_size"), static_cast<float>(hi_width), static_cast<float>(hi_height));
   glUniform2i(rloc("u_hi_max"), hi_width - 1, hi_height - 1);
   glUniform1f(rloc("u_exposure"), static_cast<float>(options.exposure));
   glUniform3fv(rloc("u_background"), 1, frame.background.data());
@@ -388,15 +373,12 @@ RenderResult Pipeline::run(const CameraModel& cam, const RenderOptions& options,
   glBindVertexArray(0);
   checkGl("resolve pass");
 
-  // Read back: RGBA8 colour and (depth bits, label).
+  // Read back (one RGBA32UI buffer, read in its own format: no conversion).
   const std::size_t n = static_cast<std::size_t>(cam.width) * cam.height;
-  std::vector<std::uint8_t> rgba(4 * n);
-  std::vector<GLuint> depth_label(4 * n);
+  std::vector<GLuint> packed(4 * n);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, cam.width, cam.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-  glReadBuffer(GL_COLOR_ATTACHMENT1);
-  glReadPixels(0, 0, cam.width, cam.height, GL_RGBA_INTEGER, GL_UNSIGNED_INT, depth_label.data());
+  glReadPixels(0, 0, cam.width, cam.height, GL_RGBA_INTEGER, GL_UNSIGNED_INT, packed.data());
   checkGl("readback");
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 
@@ -407,11 +389,11 @@ RenderResult Pipeline::run(const CameraModel& cam, const RenderOptions& options,
   result.labels.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     float z;
-    std::memcpy(&z, &depth_label[4 * i], sizeof(float));
+    std::memcpy(&z, &packed[4 * i + 1], sizeof(float));
     result.depth_m[i] = z;
-    result.labels[i] = static_cast<std::uint16_t>(depth_label[4 * i + 1]);
+    result.labels[i] = static_cast<std::uint16_t>(packed[4 * i + 2]);
   }
-  applySensorEffects(rgba, cam.width, cam.height, options, &result);
+  applySensorEffects(packed.data(), 4, cam.width, cam.height, options, &result);
   return result;
 }
 

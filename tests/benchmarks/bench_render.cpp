@@ -1,0 +1,85 @@
+// Rendering one camera frame: cam0 at 1280x960 with lens distortion and noise (the figure the
+// issue asks for), and the parts: without noise, pinhole only, the lens map built on a camera
+// change, and cam1 at 640x480.
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "samfov/model/kinematics.hpp"
+#include "samfov/model/scene.hpp"
+#include "samfov/model/urdf_loader.hpp"
+#include "samfov/perception/camera_io.hpp"
+#include "samfov/render/lens_map.hpp"
+#include "samfov/render/scene_renderer.hpp"
+
+namespace {
+
+using namespace samfov;
+
+struct Fixture {
+  RobotModel model = loadUrdf(defaultUrdfPath());
+  Scene scene = loadScene(defaultScenePath());
+  CameraModel cam0 = loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml");
+  CameraModel cam1 = loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam1.yaml");
+  std::unique_ptr<SceneRenderer> renderer = std::make_unique<SceneRenderer>(model, scene);
+  VectorN q;
+  Eigen::Isometry3d T_W_C0, T_W_C1;
+  Fixture() {
+    q << 90, 90, -20, 0, 40, 0, 60, 0;
+    q *= M_PI / 180.0;
+    RobotData data;
+    forwardKinematics(model, data, q);
+    T_W_C0 = framePose(model, data, model.platform_frame) * cam0.T_mount_C;
+    T_W_C1 = framePose(model, data, model.flange_frame) * cam1.T_mount_C;
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void renderFrame(benchmark::State& state, bool cam1, bool distort, double noise) {
+  Fixture& f = fixture();
+  RenderOptions options;
+  options.distort = distort;
+  options.noise_std = noise;
+  const CameraModel& cam = cam1 ? f.cam1 : f.cam0;
+  const Eigen::Isometry3d& T_W_C = cam1 ? f.T_W_C1 : f.T_W_C0;
+  f.renderer->render(cam, T_W_C, f.q, options);  // warm-up: lens map, framebuffers
+  for (auto _ : state) {
+    options.seed += 1;
+    RenderResult r = f.renderer->render(cam, T_W_C, f.q, options);
+    benchmark::DoNotOptimize(r.gray.data());
+  }
+}
+
+void BM_RenderCam0_1280x960_DistortedNoisy(benchmark::State& state) {
+  renderFrame(state, false, true, 2.0);
+}
+void BM_RenderCam0_1280x960_Distorted(benchmark::State& state) {
+  renderFrame(state, false, true, 0.0);
+}
+void BM_RenderCam0_1280x960_Pinhole(benchmark::State& state) {
+  renderFrame(state, false, false, 0.0);
+}
+void BM_RenderCam1_640x480_DistortedNoisy(benchmark::State& state) {
+  renderFrame(state, true, true, 2.0);
+}
+void BM_LensMapCam0_1280x960(benchmark::State& state) {
+  const CameraModel& cam = fixture().cam0;
+  for (auto _ : state) {
+    render_detail::LensMap map = render_detail::buildLensMap(cam, true, cam.width);
+    benchmark::DoNotOptimize(map.source.data());
+  }
+}
+
+BENCHMARK(BM_RenderCam0_1280x960_DistortedNoisy)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderCam0_1280x960_Distorted)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderCam0_1280x960_Pinhole)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderCam1_640x480_DistortedNoisy)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LensMapCam0_1280x960)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
