@@ -6,6 +6,7 @@
 #include <apriltag/tag36h11.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "render_test_util.hpp"
@@ -202,6 +203,50 @@ TEST_F(SceneRenderTest, TheArmIsDrawnWhereItsCapsulesProjectAndHidesWhatIsBehind
     EXPECT_FALSE(without_arm.labelAt(u, v) == kLabelArm || without_arm.labelAt(u, v) == kLabelPeg);
   }
   EXPECT_GE(checked, 3) << "too few capsules in cam0's view to test occlusion";
+}
+
+// The premise of the field-of-view optimisation on the default scene: at the default start
+// configuration the arm hides the hole from cam0, and a base yaw that keeps the end effector
+// in place (A1 turns with the base: the arm hangs upside down, so q[1] = +q[0]) reveals the hole
+// and whole markers.
+TEST_F(SceneRenderTest, DefaultStartHidesTheHoleFromCam0AndAYawRevealsIt) {
+  ASSERT_TRUE(renderer_);
+  const CameraModel cam =
+      loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml");
+  auto countLabels = [&](const VectorN& q, bool robot,
+                         std::map<std::uint16_t, long>* counts) -> Eigen::Vector3d {
+    RobotData data;
+    forwardKinematics(model_, data, q);
+    const Eigen::Isometry3d T_W_C = framePose(model_, data, model_.platform_frame) * cam.T_mount_C;
+    RenderOptions options;
+    options.draw_robot = robot;
+    const RenderResult r = renderer_->render(cam, T_W_C, q, options);  // throws: test fails
+    counts->clear();
+    for (std::uint16_t label : r.labels) ++(*counts)[label];
+    return framePose(model_, data, model_.ee_frame).translation();
+  };
+  const VectorN q0 = defaultStartQ();
+  VectorN q_yaw = q0;
+  q_yaw[0] = q_yaw[1] = 90.0 * M_PI / 180.0;
+  std::map<std::uint16_t, long> start, start_bare, yawed, yawed_bare;
+  const Eigen::Vector3d p0 = countLabels(q0, true, &start);
+  countLabels(q0, false, &start_bare);
+  const Eigen::Vector3d p1 = countLabels(q_yaw, true, &yawed);
+  countLabels(q_yaw, false, &yawed_bare);
+  EXPECT_LT((p1 - p0).norm(), 1e-9) << "the yawed configuration moved the end effector";
+  EXPECT_EQ(start[kLabelHole], 0) << "at the start the arm should hide the hole from cam0";
+  EXPECT_GT(start_bare[kLabelHole], 100) << "without the arm cam0 should see the hole";
+  EXPECT_GT(yawed[kLabelHole], 100) << "after the yaw cam0 should see the hole";
+  int whole_tags = 0;
+  for (const TagMarker& tag : scene_.tags) {
+    const std::uint16_t label = static_cast<std::uint16_t>(kLabelTagBase + tag.id);
+    if (yawed[label] > 1000 && yawed[label] == yawed_bare[label]) ++whole_tags;
+  }
+  EXPECT_GE(whole_tags, 1) << "after the yaw at least one marker should be wholly visible";
+  std::printf(
+      "[ figures  ] cam0 hole pixels: start %ld (without the arm %ld), yaw 90 deg %ld; "
+      "whole tags after the yaw: %d\n",
+      start[kLabelHole], start_bare[kLabelHole], yawed[kLabelHole], whole_tags);
 }
 
 TEST_F(SceneRenderTest, NoiseIsDeterministicForASeed) {
