@@ -6,4 +6,7 @@ duration_s: 8.0
 initial_q_deg: [0, 0, -20, 0, 40, 0, 60, 0]   # bent: the straight-hanging arm is singular
 base_yaw_target_deg: 50
 yaw_step_at_s: 1.0
+# The paper's pure yaw regulation (19) of the shaped reference, no rate/acceleration feed-forward
+# (with it, both base modes just track the shaper and look alike).
+gains: {yaw: {feedforward: false}}
 log_decimation: 5

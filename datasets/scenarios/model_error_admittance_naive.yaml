@@ -2,10 +2,13 @@
 description: "Naive baseline, Fig. 4 step, masses +10 % and 1 cm COM error."
 mode: admittance
 controller: naive
-duration_s: 8.0
+duration_s: 14.0   # the admittance base settles in ~10 s
 initial_q_deg: [0, 0, -20, 0, 40, 0, 60, 0]   # bent: the straight-hanging arm is singular
 base_yaw_target_deg: 50
 yaw_step_at_s: 1.0
+# The paper's pure yaw regulation (19) of the shaped reference, no rate/acceleration feed-forward
+# (with it, both base modes just track the shaper and look alike).
+gains: {yaw: {feedforward: false}}
 admittance: {M: 7.2, D: 64.0}
 model_error: {mass_scale: 1.1, com_offset_random_m: 0.01, seed: 1}   # +10 % mass, 1 cm COM shift per link
 log_decimation: 5

@@ -131,8 +131,10 @@ std::string statusName(int code) {
 
 RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   RunResult result;
-  const RobotModel truth =
-      loadUrdf(options.urdf_path.empty() ? defaultUrdfPath() : options.urdf_path);
+  const std::string urdf = !options.urdf_path.empty()    ? options.urdf_path
+                           : !scenario.urdf_path.empty() ? scenario.urdf_path
+                                                         : defaultUrdfPath();
+  const RobotModel truth = loadUrdf(urdf);
   checkInitialState(scenario, truth);
   const RobotModel controller_model = perturbModel(truth, scenario.model_error);
   const ControllerGains gains = scenarioGains(scenario, options, result.notes);
@@ -263,6 +265,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     std::map<std::string, std::string> extra{
         {"scenario", scenario.source_file},
         {"description", scenario.description},
+        {"urdf", urdf},
         {"mode", toString(scenario.mode)},
         {"controller", toString(scenario.controller)},
         {"model_error", scenario.nominalModel() ? "nominal" : "perturbed"},

@@ -16,7 +16,8 @@ namespace samfov::mission {
 struct RunOptions {
   /// Run folder; created if missing. Empty: nothing is written (tests).
   std::string out_dir;
-  /// Robot URDF (the truth); empty: models/sam.urdf.
+  /// Robot URDF (the truth); overrides the scenario's `urdf`; empty: the scenario's, else
+  /// models/sam.urdf.
   std::string urdf_path;
   /// The controller's gains file; empty: models/controller/default_gains.yaml. The scenario's
   /// `gains:` section is applied on top of it.

@@ -1,6 +1,7 @@
 #include "samfov/mission/scenario.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "samfov/core/error.hpp"
 #include "samfov/core/rotation.hpp"
@@ -59,11 +60,19 @@ Scenario parseScenario(const yaml::Node& root) {
   Scenario s;
   s.source_file = root.file;
   if (!root.isMap()) root.fail("expected a map of scenario keys");
-  root.requireOnlyKeys({"description", "mode", "controller", "duration_s", "initial_q_deg",
+  root.requireOnlyKeys({"description", "urdf", "mode", "controller", "duration_s", "initial_q_deg",
                         "base_yaw_target_deg", "yaw_step_at_s", "ee_target", "admittance", "gains",
                         "model_error", "noise", "sim", "log_decimation"});
 
   s.description = root.getString("description", "");
+  if (root.has("urdf")) {
+    const std::filesystem::path urdf = root["urdf"].asString();
+    const std::filesystem::path base = std::filesystem::path(root.file).parent_path();
+    s.urdf_path = (urdf.is_absolute() || base.empty() ? urdf : base / urdf).string();
+    if (!std::filesystem::exists(s.urdf_path)) {
+      root["urdf"].fail("file '" + s.urdf_path + "' does not exist");
+    }
+  }
 
   const std::string mode = root.getString("mode", "torque");
   if (mode == "torque") {
@@ -95,7 +104,7 @@ Scenario parseScenario(const yaml::Node& root) {
     s.base_yaw_target_rad = root["base_yaw_target_deg"].asDouble() * kDegToRad;
   }
   s.yaw_step_at_s = nonNegative(root, s.yaw_step_at_s, "yaw_step_at_s");
-  if (s.yaw_step_at_s >= s.duration_s) {
+  if (s.base_yaw_target_rad && s.yaw_step_at_s >= s.duration_s) {
     root.has("yaw_step_at_s") ? root["yaw_step_at_s"].fail("expected less than duration_s")
                               : root.fail("duration_s must exceed yaw_step_at_s (default 1.0 s)");
   }

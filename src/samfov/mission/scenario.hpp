@@ -51,6 +51,9 @@ struct EeTargetSpec {
 struct Scenario {
   std::string source_file;  // for messages; empty for inline text
   std::string description;
+  /// Robot URDF (the truth and, perturbed, the controller's model), resolved against the
+  /// scenario file's folder. Empty: models/sam.urdf.
+  std::string urdf_path;
   BaseMode mode = BaseMode::kTorque;
   ControllerKind controller = ControllerKind::kHierarchical;
   double duration_s = 8.0;

@@ -123,7 +123,10 @@ TEST(Scenario, BadValuesNameTheField) {
   EXPECT_NE(errorOf("controller: pid\n").find("controller"), std::string::npos);
   EXPECT_NE(errorOf("duration_s: -1\n").find("duration_s"), std::string::npos);
   EXPECT_NE(errorOf("duration_s: abc\n").find("expected a number"), std::string::npos);
-  EXPECT_NE(errorOf("duration_s: 2\nyaw_step_at_s: 3\n").find("yaw_step_at_s"), std::string::npos);
+  EXPECT_NE(
+      errorOf("duration_s: 2\nbase_yaw_target_deg: 5\nyaw_step_at_s: 3\n").find("yaw_step_at_s"),
+      std::string::npos);
+  EXPECT_NO_THROW(parse("duration_s: 0.5\n"));  // no step: nothing to apply
   EXPECT_NE(errorOf("log_decimation: 0\n").find("log_decimation"), std::string::npos);
   EXPECT_NE(errorOf("model_error: {mass_scale: 0}\n").find("mass_scale"), std::string::npos);
   EXPECT_NE(errorOf("admittance: {M: -7.2}\n").find("admittance.M"), std::string::npos);
@@ -133,6 +136,14 @@ TEST(Scenario, BadValuesNameTheField) {
   EXPECT_NE(errorOf("[1, 2]\n").find("expected a map"), std::string::npos);
   EXPECT_NE(errorOf("").find("expected a map"), std::string::npos);
   EXPECT_NE(errorOf("gains: 5\n").find("gains"), std::string::npos);
+}
+
+TEST(Scenario, UrdfIsResolvedAgainstTheScenarioFolder) {
+  const Scenario s =
+      loadScenario(std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/offset_mount_torque.yaml");
+  EXPECT_EQ(s.urdf_path,
+            std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/sam_offset_mount.urdf");
+  EXPECT_NE(errorOf("urdf: no_such_robot.urdf\n").find("urdf"), std::string::npos);
 }
 
 TEST(Scenario, MissingFileIsAnError) {
@@ -148,7 +159,8 @@ TEST(Scenario, ShippedScenariosParse) {
   for (const char* name :
        {"fig3_torque", "fig4_admittance", "fig3_torque_naive", "fig4_admittance_naive",
         "model_error_torque", "model_error_torque_naive", "model_error_admittance",
-        "model_error_admittance_naive", "long_run_60s"}) {
+        "model_error_admittance_naive", "long_run_60s", "offset_mount_torque",
+        "offset_mount_torque_naive", "offset_mount_admittance", "offset_mount_admittance_naive"}) {
     const std::string path =
         std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/" + name + ".yaml";
     SCOPED_TRACE(path);

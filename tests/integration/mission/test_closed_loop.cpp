@@ -1,0 +1,183 @@
+// Closed-loop integration tests of the "What the results must show": the shipped Fig. 3
+// and Fig. 4 scenarios, the naive baseline, the model-error variants and a 60 s run.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "samfov/control/controller_gains_io.hpp"
+#include "samfov/control/hierarchical_controller.hpp"
+#include "samfov/mission/closed_loop_runner.hpp"
+#include "samfov/model/dynamics.hpp"
+#include "samfov/model/urdf_loader.hpp"
+
+namespace samfov::mission {
+namespace {
+
+std::string scenarioPath(const std::string& name) {
+  return std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/" + name + ".yaml";
+}
+
+RunResult run(const std::string& name, const RunOptions& options = RunOptions{}) {
+  const Scenario scenario = loadScenario(scenarioPath(name));
+  return runScenario(scenario, options);
+}
+
+void report(const std::string& name, const RunSummary& s) {
+  std::printf(
+      "[figures] %-30s ee_pos_dev_max %.4g mm  ee_rot_dev_max %.4g deg  static %.4g mm / %.4g "
+      "deg  ee_pos_err_max %.4g mm  settle %s s  rise %s s  yaw_accel_peak %.4g deg/s^2  "
+      "lambda %.3g  RTF %.1f\n",
+      name.c_str(), s.ee_pos_dev_max_m * 1e3, s.ee_rot_dev_max_deg, s.ee_pos_dev_static_m * 1e3,
+      s.ee_rot_dev_static_deg, s.ee_pos_err_max_m * 1e3,
+      s.yaw_settle_time_s ? std::to_string(*s.yaw_settle_time_s).c_str() : "none",
+      s.yaw_rise_time_s ? std::to_string(*s.yaw_rise_time_s).c_str() : "none",
+      s.yaw_accel_peak_deg_s2, s.lambda_offdiag_max_rel, s.real_time_factor);
+  ::testing::Test::RecordProperty(name + "_ee_pos_dev_max_m", std::to_string(s.ee_pos_dev_max_m));
+  ::testing::Test::RecordProperty(name + "_ee_rot_dev_max_deg",
+                                  std::to_string(s.ee_rot_dev_max_deg));
+}
+
+long safeSteps(const RunSummary& s) {
+  long n = 0;
+  for (const auto& [code, count] : s.status_counts) {
+    if (isSafeFallback(static_cast<ControlStatus>(code))) n += count;
+  }
+  return n;
+}
+
+// Paper Fig. 3: nominal model, torque base, 50 deg step. The EE stays within 1 mm and 0.1 deg of
+// its held pose, the yaw settles within 5 s, and Lambda stays block diagonal along the run.
+TEST(ClosedLoop, Fig3TorqueNominalHoldsTheEndEffector) {
+  // Independent check of (11) at states along the run: Lambda = (Jbar M^-1 Jbar^T)^-1 with M
+  // from our own CRBA, not the controller's workspace.
+  std::vector<std::pair<VectorN, VectorN>> states;
+  RunOptions options;
+  long k = 0;
+  options.on_step = [&](const StepSample& s) {
+    if (k++ % 250 == 0) states.emplace_back(s.q, s.qd);
+  };
+  const RunResult result = run("fig3_torque", options);
+  const RunSummary& s = result.summary;
+  report("fig3_torque", s);
+  EXPECT_EQ(s.nonfinite_count, 0);
+  EXPECT_EQ(safeSteps(s), 0);
+  EXPECT_NEAR(s.yaw_step_deg, 50.0, 1e-9) << "the target was clamped";
+  EXPECT_LT(s.ee_pos_err_max_m, 1e-3);
+  EXPECT_LT(s.ee_rot_err_max_deg, 0.1);
+  EXPECT_LT(s.ee_pos_dev_max_m, 1e-3);
+  EXPECT_LT(s.ee_rot_dev_max_deg, 0.1);
+  ASSERT_TRUE(s.yaw_settle_time_s.has_value()) << "yaw never settled; final " << s.yaw_final_deg;
+  EXPECT_LE(*s.yaw_settle_time_s, 5.0);
+  EXPECT_NEAR(s.yaw_final_deg, 50.0, 1.0);
+  EXPECT_LT(s.lambda_offdiag_max_rel, 1e-9);
+
+  const RobotModel model = loadUrdf(defaultUrdfPath());
+  HierarchicalController controller(model, loadControllerGains(defaultControllerGainsPath()),
+                                    BaseMode::kTorque);
+  RobotData data;
+  double worst = 0.0;
+  ASSERT_GT(states.size(), 20u);
+  for (const auto& [q, qd] : states) {
+    ASSERT_EQ(controller.computeDecoupling(q, qd), ControlStatus::kOk);
+    const MatrixN& Jbar = controller.workspace().Jbar;
+    const MatrixN M = computeMassMatrix(model, data, q);
+    const MatrixN Lambda = (Jbar * M.inverse() * Jbar.transpose()).inverse();
+    MatrixN off = Lambda;
+    off.topLeftCorner<6, 6>().setZero();
+    off(kTask2Row, kTask2Row) = 0.0;
+    off(kTask3Row, kTask3Row) = 0.0;
+    worst = std::max(worst, off.cwiseAbs().maxCoeff() / Lambda.cwiseAbs().maxCoeff());
+  }
+  std::printf("[figures] independent Lambda off-diagonal max %.3g over %zu states\n", worst,
+              states.size());
+  EXPECT_LT(worst, 1e-9);
+}
+
+// Paper Fig. 4: admittance base, same task gains: the yaw response is smoother and slower than
+// in torque mode, and the EE deviation stays small.
+TEST(ClosedLoop, Fig4AdmittanceIsSmootherAndSlowerThanTorque) {
+  const RunSummary torque = run("fig3_torque").summary;
+  const RunSummary adm = run("fig4_admittance").summary;
+  report("fig3_torque", torque);
+  report("fig4_admittance", adm);
+  EXPECT_EQ(adm.nonfinite_count, 0);
+  EXPECT_EQ(safeSteps(adm), 0);
+  ASSERT_TRUE(torque.yaw_rise_time_s && adm.yaw_rise_time_s);
+  EXPECT_GT(*adm.yaw_rise_time_s, *torque.yaw_rise_time_s) << "admittance not slower";
+  EXPECT_LT(adm.yaw_accel_peak_deg_s2, torque.yaw_accel_peak_deg_s2) << "admittance not smoother";
+  ASSERT_TRUE(torque.yaw_settle_time_s.has_value());
+  ASSERT_TRUE(adm.yaw_settle_time_s.has_value()) << "final yaw " << adm.yaw_final_deg;
+  EXPECT_GT(*adm.yaw_settle_time_s, *torque.yaw_settle_time_s);
+  EXPECT_NEAR(adm.yaw_final_deg, 50.0, 1.0);
+  // "Small": well under the naive baseline's centimetres; the figure is reported above.
+  EXPECT_LT(adm.ee_pos_dev_max_m, 5e-3);
+  EXPECT_LT(adm.ee_rot_dev_max_deg, 0.5);
+  EXPECT_LT(adm.lambda_offdiag_max_rel, 1e-9);
+}
+
+// The paper's "need for such an approach": without the null-space projection the same yaw step
+// moves the EE at least 10x more (from the pre-step pose). On the shipped model the arm hangs
+// coaxially on the yaw axis, so a yaw torque never reaches the arm (A1 is a free coaxial joint)
+// and neither controller moves the EE beyond round-off: the comparison needs the off-axis mount.
+TEST(ClosedLoop, NaiveBaselineDisturbsTheEndEffectorTenTimesMore) {
+  const RunSummary hier = run("fig3_torque").summary;
+  const RunSummary naive = run("fig3_torque_naive").summary;
+  report("fig3_torque", hier);
+  report("fig3_torque_naive", naive);
+  EXPECT_LT(hier.ee_pos_dev_max_m, 1e-9);
+  EXPECT_LT(naive.ee_pos_dev_max_m, 1e-9) << "the coaxial mount no longer decouples the yaw";
+
+  for (const char* mode : {"torque", "admittance"}) {
+    const std::string name = std::string("offset_mount_") + mode;
+    const RunSummary h = run(name).summary;
+    const RunSummary n = run(name + "_naive").summary;
+    report(name, h);
+    report(name + "_naive", n);
+    std::printf("[figures] %s: naive/hierarchical EE deviation ratio %.1f\n", name.c_str(),
+                n.ee_pos_dev_max_m / h.ee_pos_dev_max_m);
+    EXPECT_EQ(n.nonfinite_count, 0) << name;
+    EXPECT_EQ(h.nonfinite_count, 0) << name;
+    if (std::string(mode) == "torque") {
+      EXPECT_GE(n.ee_pos_dev_max_m, 10.0 * h.ee_pos_dev_max_m) << name;
+    }
+  }
+}
+
+// mass x1.1 and a 1 cm COM error: both controllers in both modes. A gravity-model error affects
+// both alike, so no ratio is asserted; the runs must stay sound and the error must show.
+TEST(ClosedLoop, ModelErrorBothControllersBothModes) {
+  const RunSummary nominal = run("fig3_torque").summary;
+  for (const char* name : {"model_error_torque", "model_error_torque_naive",
+                           "model_error_admittance", "model_error_admittance_naive"}) {
+    const RunSummary s = run(name).summary;
+    report(name, s);
+    EXPECT_EQ(s.nonfinite_count, 0) << name;
+    EXPECT_EQ(safeSteps(s), 0) << name;
+    EXPECT_LT(s.ee_pos_err_max_m, 0.05) << name;
+    EXPECT_GT(s.ee_pos_dev_static_m, nominal.ee_pos_dev_static_m) << name;
+  }
+}
+
+// 60 s of simulated time with measurement noise stays bounded.
+TEST(ClosedLoop, LongRunStaysBounded) {
+  const RobotModel model = loadUrdf(defaultUrdfPath());
+  const RunResult result = run("long_run_60s");
+  const RunSummary& s = result.summary;
+  report("long_run_60s", s);
+  EXPECT_NEAR(s.sim_time_s, 60.0, 2e-3);
+  EXPECT_EQ(s.nonfinite_count, 0);
+  EXPECT_EQ(safeSteps(s), 0);
+  EXPECT_LT(s.ee_pos_err_max_m, 5e-3);
+  EXPECT_LT(s.ee_rot_err_max_deg, 0.5);
+  EXPECT_NEAR(s.yaw_final_deg, 50.0, 1.0);
+  EXPECT_TRUE((s.q_min.array() > model.lowerLimits().array()).all());
+  EXPECT_TRUE((s.q_max.array() < model.upperLimits().array()).all());
+  EXPECT_TRUE((s.qd_abs_max.array() < model.velocityLimits().array()).all());
+  EXPECT_TRUE((s.tau_abs_max.array() <= model.effortLimits().array() + 1e-9).all());
+}
+
+}  // namespace
+}  // namespace samfov::mission
