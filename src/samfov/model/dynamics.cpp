@@ -42,14 +42,27 @@ inline Vector6 forceCross(const Vector6& v, const Vector6& f) {
   return out;
 }
 
-// crf(v) I by 3x3 blocks, with crf(v) = [wx ux; 0 wx].
+// w x each column of M: skew(w) * M without the multiplications by zero.
+inline Eigen::Matrix3d crossColumns(const Eigen::Vector3d& w, const Eigen::Matrix3d& M) {
+  Eigen::Matrix3d out;
+  for (int k = 0; k < 3; ++k) out.col(k) = w.cross(M.col(k));
+  return out;
+}
+
+// crf(v) I for a rigid-body spatial inertia I = [A, m [c]x; -m [c]x, m 1] (spatialInertia), by
+// blocks with crf(v) = [[w]x, [u]x; 0, [w]x]:
+//   crf(v) I = [[w]x A - [u]x m[c]x, [w]x m[c]x + m [u]x; -[w]x m[c]x, m [w]x].
 inline Matrix6 forceCrossInertia(const Vector6& v, const Matrix6& I) {
-  const Eigen::Matrix3d wx = skew(v.head<3>());
-  const Eigen::Matrix3d ux = skew(v.tail<3>());
+  const Eigen::Vector3d w = v.head<3>();
+  const Eigen::Vector3d u = v.tail<3>();
+  const double mass = I(5, 5);
+  const Eigen::Matrix3d mcx = I.topRightCorner<3, 3>();
+  const Eigen::Matrix3d w_mcx = crossColumns(w, mcx);
   Matrix6 X;
-  X.topRows<3>().noalias() = wx * I.topRows<3>();
-  X.topRows<3>().noalias() += ux * I.bottomRows<3>();
-  X.bottomRows<3>().noalias() = wx * I.bottomRows<3>();
+  X.topLeftCorner<3, 3>() = crossColumns(w, I.topLeftCorner<3, 3>()) - crossColumns(u, mcx);
+  X.topRightCorner<3, 3>() = w_mcx + mass * skew(u);
+  X.bottomLeftCorner<3, 3>() = -w_mcx;
+  X.bottomRightCorner<3, 3>() = mass * skew(w);
   return X;
 }
 
@@ -69,10 +82,9 @@ inline void coriolisFromKinematics(RobotData& data) {
     Xc += forceCrossInertia(data.v[b], data.I[b]);
     hc.noalias() += data.I[b] * data.v[b];
     const Vector6& S = data.S[b];
+    const Matrix6 Xc_sym = Xc + Xc.transpose();
     Vector6 P;
-    P.noalias() = Xc * S;
-    P.noalias() += Xc.transpose() * S;
-    P *= 0.5;
+    P.noalias() = 0.5 * Xc_sym * S;
     const Vector6 Q = 0.5 * forceCross(S, hc);
     Vector6 F_col;  // Ic_b Sdot_b + Bc_b S_b: column b above the diagonal
     F_col.noalias() = data.Ic[b] * data.Sdot[b];
