@@ -514,8 +514,9 @@ HandEyeResult calibrateHandEye(const CalibrationTarget& target, const CameraMode
   }
   const ClosedFormResult& requested = result.closed_forms.front();
   if (!requested.ok && !options.multi_start) {
-    throw Error("calibrateHandEye",
-                "closed form " + handEyeMethodName(options.method) + " failed on these views");
+    throw Error("calibrateHandEye", "closed form " + handEyeMethodName(options.method) +
+                                        " failed on these views" +
+                                        (result.warnings.empty() ? "" : "; " + result.warnings[0]));
   }
   result.X = requested.X;
   result.Y = requested.Y;
@@ -563,8 +564,9 @@ HandEyeResult calibrateHandEye(const CalibrationTarget& target, const CameraMode
       result.warnings.push_back("refinement covariance is rank deficient; 3-sigma bounds unknown");
     }
   } else if (!requested.ok) {
-    throw Error("calibrateHandEye",
-                "closed form " + handEyeMethodName(options.method) + " failed on these views");
+    throw Error("calibrateHandEye", "closed form " + handEyeMethodName(options.method) +
+                                        " failed on these views" +
+                                        (result.warnings.empty() ? "" : "; " + result.warnings[0]));
   }
 
   // Final residuals, closed-form residuals and consistency.
