@@ -161,6 +161,36 @@ TEST(ClosedLoop, ModelErrorBothControllersBothModes) {
   }
 }
 
+// A moving EE reference (ee_target: minimum-jerk path with twist and acceleration feed-forward)
+// is tracked while the base turns in the null space, and the EE comes to rest on the target.
+TEST(ClosedLoop, TracksAMovingEndEffectorTarget) {
+  const Scenario scenario = parseScenario(yaml::loadString(R"(
+mode: torque
+duration_s: 5.0
+ee_target: {xyz: [0.50, 0.05, 0.40], rpy_deg: [180, 0, 10], start_s: 0.5, duration_s: 2.0}
+base_yaw_target_deg: 20
+)",
+                                                           "ee_target.yaml"));
+  Eigen::Vector3d p_last = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_last = Eigen::Quaterniond::Identity();
+  RunOptions options;
+  options.on_step = [&](const StepSample& s) {
+    p_last = s.p_W_E;
+    q_last = s.q_W_E;
+  };
+  const RunSummary s = runScenario(scenario, options).summary;
+  report("ee_target_torque", s);
+  EXPECT_EQ(s.nonfinite_count, 0);
+  EXPECT_LT(s.ee_pos_err_max_m, 1e-4);
+  EXPECT_LT(s.ee_rot_err_max_deg, 0.05);
+  EXPECT_LT((p_last - scenario.ee_target->T_W_target.translation()).norm(), 1e-5);
+  EXPECT_LT(
+      rotationDeviationDeg(q_last, Eigen::Quaterniond(scenario.ee_target->T_W_target.linear())),
+      1e-3);
+  ASSERT_TRUE(s.yaw_settle_time_s.has_value());
+  EXPECT_NEAR(s.yaw_final_deg, 20.0, 0.4);
+}
+
 // 60 s of simulated time with measurement noise stays bounded.
 TEST(ClosedLoop, LongRunStaysBounded) {
   const RobotModel model = loadUrdf(defaultUrdfPath());
