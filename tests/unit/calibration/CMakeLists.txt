@@ -9,3 +9,4 @@ if(TARGET samfov_render)
 endif()
 samfov_add_test(calibration_bad_input_test SOURCES test_bad_input.cpp DEPS samfov::calibration)
 add_dependencies(calibration_bad_input_test samfov)  # runs the CLI for the partial report
+samfov_add_test(calibration_output_test SOURCES test_output_and_poses.cpp DEPS samfov::calibration)
