@@ -141,11 +141,14 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
 
   BulletSimulator sim(truth, simParams(scenario));
   sim.reset(scenario.initial_q);
-  const double dt = sim.period();
+  // The loop reaches the robot only through RobotInterface; the simulator's truth accessors are
+  // used for the log and the metrics only.
+  RobotInterface& robot = sim;
+  const double dt = robot.period();
   const long steps = std::lround(scenario.duration_s / dt);
 
   ControllerAdapter controller(scenario.controller, controller_model, gains, scenario.mode, dt);
-  controller.reset(sim.read());
+  controller.reset(robot.read());
 
   // References: hold the true initial tool-tip pose and yaw (the controller's kinematics equal
   // the truth's; perturbModel changes only inertial parameters).
@@ -199,8 +202,8 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   StepSample sample;
   bool sim_failed = false;
   for (long k = 0; k < steps; ++k) {
-    const RobotState state = sim.read();
-    const double t = sim.time();
+    const RobotState state = robot.read();
+    const double t = state.time_s;
     if (!yaw_step_applied && t >= scenario.yaw_step_at_s - 1e-9) {
       yaw_reference.setTarget(*scenario.base_yaw_target_rad, state.q);
       yaw_step_applied = true;
@@ -212,7 +215,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     if (scenario.ee_target) ee_path.evaluate(t, references);
 
     const ControlStatus status = controller.step(state, references, command);
-    sim.write(command);
+    robot.write(command);
 
     sample.t = t;
     sample.q = sim.trueQ();
@@ -235,7 +238,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     if (log) log->add(sample);
     if (options.on_step) options.on_step(sample);
 
-    sim.advance();
+    robot.advance();
     if (!sim.healthy()) {
       sim_failed = true;
       result.notes.push_back("the simulated state became non-finite at t = " + fmt(t) +
