@@ -94,13 +94,14 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
   const Eigen::LLT<MatrixN> llt_M(w.M_w);
   if (llt_M.info() != Eigen::Success) return ControlStatus::kSafeRankLoss;
   w.M_w_inv = llt_M.solve(MatrixN::Identity());
-  w.M_w_inv_dot.noalias() = -w.M_w_inv * w.Mdot_w * w.M_w_inv;
+  const MatrixN Mdot_Minv = w.Mdot_w.lazyProduct(w.M_w_inv);
+  w.M_w_inv_dot.noalias() = -w.M_w_inv.lazyProduct(Mdot_Minv);
   const MatrixN& Minv = w.M_w_inv;
   const MatrixN& Minv_dot = w.M_w_inv_dot;
 
   // ---- Task 1: Jbar_1 = J1 (N_1 = I). Projector P1 = J1^{M+} J1, undamped.
-  const Matrix86 Y1 = Minv * w.J1.transpose();  // M^-1 J1^T
-  const Matrix6 X1 = w.J1 * Y1;                 // Lambda_1^-1
+  const Matrix86 Y1 = Minv.lazyProduct(w.J1.transpose());  // M^-1 J1^T
+  const Matrix6 X1 = w.J1.lazyProduct(Y1);                 // Lambda_1^-1
   const Eigen::LLT<Matrix6> llt_X1(X1);
   // Conditioning of task 1: the smallest Cholesky pivot of X1 relative to its largest diagonal
   // entry, with the linear rows made unitless by a characteristic length (a vanishing Jacobian
@@ -122,12 +123,16 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
     return ControlStatus::kSafeRankLoss;
   }
   const Matrix6 Lambda1 = llt_X1.solve(Matrix6::Identity());
-  const Matrix86 Y1_dot = Minv_dot * w.J1.transpose() + Minv * w.J1dot.transpose();
-  const Matrix6 X1_dot = w.J1dot * Y1 + w.J1 * Y1_dot;
+  Matrix86 Y1_dot = Minv_dot.lazyProduct(w.J1.transpose());
+  Y1_dot.noalias() += Minv.lazyProduct(w.J1dot.transpose());
+  Matrix6 X1_dot = w.J1dot.lazyProduct(Y1);
+  X1_dot.noalias() += w.J1.lazyProduct(Y1_dot);
   const Matrix6 Lambda1_dot = -Lambda1 * X1_dot * Lambda1;
   w.J1_pinv.noalias() = Y1 * Lambda1;  // J1^{M+}
-  MatrixN P = w.J1_pinv * w.J1;
-  MatrixN P_dot = Y1_dot * Lambda1 * w.J1 + Y1 * Lambda1_dot * w.J1 + w.J1_pinv * w.J1dot;
+  MatrixN P = w.J1_pinv.lazyProduct(w.J1);
+  const Matrix86 Y1_pinv_dot = Y1_dot * Lambda1 + Y1 * Lambda1_dot;
+  MatrixN P_dot = Y1_pinv_dot.lazyProduct(w.J1);
+  P_dot.noalias() += w.J1_pinv.lazyProduct(w.J1dot);
   w.N2_T = MatrixN::Identity() - P;
 
   // ---- Task 2: J2 = e_0^T, Jbar_2 = e_0^T N_2^T, Jbardot_2 = -e_0^T Pdot.
@@ -192,9 +197,10 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
 
   // mu = Jbar^-T (C - M Jbar^-1 Jbardot) Jbar^-1 (12).
   MatrixN inner = w.C_w;
-  inner.noalias() -= w.M_w * (w.Jbar_inv * w.Jbar_dot);
-  const MatrixN inner_JbarInv = inner * w.Jbar_inv;
-  w.mu.noalias() = w.Jbar_inv.transpose() * inner_JbarInv;
+  const MatrixN JbarInv_JbarDot = w.Jbar_inv.lazyProduct(w.Jbar_dot);
+  inner.noalias() -= w.M_w.lazyProduct(JbarInv_JbarDot);
+  const MatrixN inner_JbarInv = inner.lazyProduct(w.Jbar_inv);
+  w.mu.noalias() = w.Jbar_inv.transpose().lazyProduct(inner_JbarInv);
   w.nu.noalias() = w.Jbar * qd;
 
   const bool damped = w.damping[0] > 0.0 || w.damping[1] > 0.0 || w.damping[2] > 0.0;
