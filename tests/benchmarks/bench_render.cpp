@@ -1,6 +1,7 @@
 // Rendering one camera frame: cam0 at 1280x960 with lens distortion and noise (the figure the
 // issue asks for), and the parts: without noise, pinhole only, the lens map built on a camera
-// change, and cam1 at 640x480.
+// change, and cam1 at 640x480. The CPU column is the whole process (llvmpipe rasterises on its
+// own threads), so it is the cost that does not depend on how loaded the machine is.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -74,11 +75,26 @@ void BM_LensMapCam0_1280x960(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_RenderCam0_1280x960_DistortedNoisy)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RenderCam0_1280x960_Distorted)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RenderCam0_1280x960_Pinhole)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RenderCam1_640x480_DistortedNoisy)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_LensMapCam0_1280x960)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderCam0_1280x960_DistortedNoisy)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_RenderCam0_1280x960_Distorted)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_RenderCam0_1280x960_Pinhole)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_RenderCam1_640x480_DistortedNoisy)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_LensMapCam0_1280x960)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 

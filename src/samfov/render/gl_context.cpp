@@ -34,11 +34,12 @@ bool hasExtension(const char* list, const char* name) {
 }  // namespace
 
 GlContext& GlContext::instance() {
-  // Construction is attempted once; a failure is remembered and rethrown to every caller.
+  // Construction is attempted once; a failure is remembered and rethrown to every caller. The
+  // context is never destroyed, so renderers that outlive main() can still free their objects.
   static std::string failure;
-  static std::unique_ptr<GlContext> context = []() -> std::unique_ptr<GlContext> {
+  static GlContext* context = []() -> GlContext* {
     try {
-      return std::unique_ptr<GlContext>(new GlContext());
+      return new GlContext();
     } catch (const Error& e) {
       failure = e.what();
       return nullptr;
