@@ -159,12 +159,28 @@ TEST(ClosedLoopTorque, NaiveBaselineDisturbsTheToolTipFarMoreOnTheOffsetMount) {
   EXPECT_GT(n.ee_pos_dev_max, 3e-4);  // the naive yaw PD visibly pushes the tool tip
 }
 
+// The paper's pure regulation (no yaw feed-forward): the shaped reference still reaches the
+// target within the 5 s of Fig. 3, only with more lag.
+TEST(ClosedLoopTorque, FiftyDegreeStepWithoutYawFeedForwardAlsoSettles) {
+  ControllerGains gains;
+  gains.yaw.feedforward = false;
+  HierarchicalController controller(samModel(), gains, BaseMode::kTorque);
+  const RunResult r = runTorqueMode(controller, kStepAt + 6.0, false);
+  std::printf(
+      "hierarchical torque, no yaw feed-forward: settle %.3f s, yaw final %.4f deg, EE dev "
+      "%.3e m\n",
+      r.settle_time, r.yaw_final_deg, r.ee_pos_dev_max);
+  EXPECT_LT(r.settle_time, 5.0);
+  EXPECT_LT(r.ee_pos_dev_max, 1e-4);
+}
+
 // Velocity-controlled base: an inner yaw-rate loop with finite gain tracks the controller's
 // yaw-rate reference; the controller runs at 1 kHz with a zero-order hold.
-RunResult runAdmittance(double duration, double inner_gain, double* final_rate_ref) {
+RunResult runAdmittance(double duration, double inner_gain, double* final_rate_ref,
+                        const ControllerGains& gains = ControllerGains{}) {
   const RobotModel& model = samModel();
   RobotData data;
-  HierarchicalController controller(model, ControllerGains{}, BaseMode::kVelocity);
+  HierarchicalController controller(model, gains, BaseMode::kVelocity);
   VectorN q = bentConfiguration();
   VectorN qd = VectorN::Zero();
   TaskReferences refs = holdCurrentReferences(model, data, q);
@@ -224,6 +240,24 @@ TEST(ClosedLoopAdmittance, FiftyDegreeYawStepThroughTheAdmittance) {
   EXPECT_NEAR(r.yaw_final_deg, kStepDeg, 0.02 * kStepDeg);
   EXPECT_LT(r.ee_pos_dev_max, 2e-3);
   EXPECT_LT(std::abs(final_rate), 1e-2);
+}
+
+TEST(ClosedLoopAdmittance, WithoutYawFeedForwardTheResponseIsSlowerThanInTorqueMode) {
+  ControllerGains gains;
+  gains.yaw.feedforward = false;
+  double final_rate = 0.0;
+  const RunResult adm = runAdmittance(kStepAt + 12.0, 400.0, &final_rate, gains);
+  HierarchicalController torque(samModel(), gains, BaseMode::kTorque);
+  const RunResult tq = runTorqueMode(torque, kStepAt + 12.0, false);
+  std::printf(
+      "no yaw feed-forward: admittance settle %.3f s (peak rate %.3f rad/s, EE dev %.3e m) "
+      "vs torque %.3f s (peak rate %.3f rad/s)\n",
+      adm.settle_time, adm.peak_yaw_rate, adm.ee_pos_dev_max, tq.settle_time, tq.peak_yaw_rate);
+  EXPECT_EQ(adm.bad_status, 0);
+  EXPECT_GT(adm.settle_time, tq.settle_time);
+  EXPECT_LE(adm.peak_yaw_rate, tq.peak_yaw_rate);
+  EXPECT_NEAR(adm.yaw_final_deg, kStepDeg, 0.02 * kStepDeg);
+  EXPECT_LT(adm.ee_pos_dev_max, 2e-3);
 }
 
 }  // namespace

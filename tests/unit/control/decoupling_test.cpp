@@ -156,6 +156,22 @@ TEST(DecouplingTorqueMode, MuMatchesDefinitionWithLuInverse) {
   }
 }
 
+// Near the straight arm the task inverses are damped, never the projectors: the projection
+// identities stay exact while the status reports the damping.
+TEST(DecouplingNearSingular, DampingLeavesTheProjectorsExact) {
+  HierarchicalController controller(samModel(), ControllerGains{}, BaseMode::kTorque);
+  const VectorN q = bentConfiguration() * 0.03;
+  ASSERT_EQ(controller.computeDecoupling(q, VectorN::Constant(0.1)),
+            ControlStatus::kDampedNearSingular);
+  const HierarchicalWorkspace& w = controller.workspace();
+  EXPECT_GT(w.damping[0], 0.0);
+  const Eigen::Matrix<double, 6, kDof> J1 = w.J_aug.topRows<6>();
+  const Eigen::Matrix<double, 7, kDof> J2_aug = w.J_aug.topRows<7>();
+  EXPECT_LT((J1 * w.N2_T).norm() / J1.norm(), 1e-9);
+  EXPECT_LT((J2_aug * w.N3_T).norm() / J2_aug.norm(), 1e-9);
+  EXPECT_LT((J1 * w.M_w_inv * w.N2_T.transpose()).norm() / (J1.norm() * w.M_w_inv.norm()), 1e-9);
+}
+
 TEST(DecouplingAdmittanceMode, UsesAdmittanceWeighting) {
   ControllerGains gains;
   HierarchicalController controller(samModel(), gains, BaseMode::kVelocity);
