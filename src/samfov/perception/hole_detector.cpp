@@ -155,6 +155,10 @@ const char* toString(HoleMethod method) {
   return "unknown";
 }
 
+HoleInWorld holeInWorld(const HoleDetection& hole, const Eigen::Isometry3d& T_W_C) {
+  return {T_W_C * hole.center_C, T_W_C.linear() * hole.axis_C};
+}
+
 ImageEllipse predictHoleEllipse(const CameraModel& cam, const Scene& scene,
                                 const Eigen::Isometry3d& T_C_O) {
   const Eigen::Isometry3d T_C_H = T_C_O * scene.T_O_H();

@@ -45,6 +45,14 @@ struct HoleDetection {
   bool axis_ambiguous = false;  // direct method without an expected axis: two-fold ambiguity
 };
 
+/// The hole's centre and axis carried into the world with the camera pose at the exposure
+/// time (e.g. TargetTracker::cameraPoseAt, or forward kinematics and the extrinsics).
+struct HoleInWorld {
+  Eigen::Vector3d center_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitZ();
+};
+HoleInWorld holeInWorld(const HoleDetection& hole, const Eigen::Isometry3d& T_W_C);
+
 /// The mouth ellipse predicted from a box pose (distorted projection of the rim circle).
 ImageEllipse predictHoleEllipse(const CameraModel& cam, const Scene& scene,
                                 const Eigen::Isometry3d& T_C_O);

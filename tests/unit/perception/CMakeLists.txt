@@ -16,3 +16,15 @@ samfov_add_test(test_perception_tracking
   SOURCES test_target_tracker.cpp test_tracked_detector.cpp
   DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag
   TIMEOUT 300)
+# Perception on the offscreen renderer's images (needs EGL; src/samfov/render).
+if(TARGET samfov_render)
+  samfov_add_test(test_perception_render
+    SOURCES test_render_scenes.cpp
+    DEPS samfov::perception samfov::render
+    TIMEOUT 300)
+endif()
+find_package(nlohmann_json REQUIRED)
+samfov_add_test(test_perception_cli
+  SOURCES test_cli_detect.cpp
+  DEPS nlohmann_json::nlohmann_json)
+add_dependencies(test_perception_cli samfov)

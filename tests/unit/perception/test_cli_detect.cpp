@@ -1,0 +1,98 @@
+// samfov detect: JSON lines on real data, an error line per bad image with the others going on,
+// non-zero exit when any failed, T_C_tag with a camera and tag size.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace {
+
+const std::string kBinary = std::string(SAMFOV_BINARY_DIR) + "/bin/samfov";
+const std::string kData = std::string(SAMFOV_SOURCE_DIR) + "/datasets/third_party/";
+
+struct CliRun {
+  int exit_code;
+  std::vector<nlohmann::json> lines;
+};
+
+CliRun run(const std::string& args) {
+  const std::string command = kBinary + " detect " + args + " 2>/dev/null";
+  FILE* pipe = popen(command.c_str(), "r");
+  CliRun out{-1, {}};
+  if (pipe == nullptr) return out;
+  std::string text;
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) text += buffer;
+  const int status = pclose(pipe);
+  out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty()) out.lines.push_back(nlohmann::json::parse(line));
+  }
+  return out;
+}
+
+TEST(CliDetect, JsonLinesWithTagPosesAndErrorLines) {
+  const std::string visp = kData + "visp-apriltag/AprilTag.png";
+  const std::string calib = std::string(SAMFOV_BINARY_DIR) + "/tests/perception_cli_visp.yaml";
+  std::ofstream(calib)
+      << "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+         "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+         "   data: [ 615.1674805, 0., 312.1889954, 0., 615.1675415, 243.4373779, 0., 0., 1. ]\n"
+         "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+         "   data: [ 0., 0., 0., 0., 0. ]\n";
+  const CliRun ok = run(visp + " --decimate 1 --camera " + calib + " --tag-size 0.053 --json");
+  EXPECT_EQ(ok.exit_code, 0);
+  ASSERT_EQ(ok.lines.size(), 1u);
+  const auto& j = ok.lines[0];
+  EXPECT_EQ(j["image"], visp);
+  EXPECT_EQ(j["width"], 640);
+  EXPECT_EQ(j["height"], 480);
+  ASSERT_EQ(j["detections"].size(), 12u);
+  for (const auto& d : j["detections"]) {
+    EXPECT_EQ(d["corners"].size(), 4u);
+    EXPECT_EQ(d["corners"][0].size(), 2u);
+    EXPECT_TRUE(d.contains("hamming"));
+    EXPECT_TRUE(d.contains("decision_margin"));
+    ASSERT_TRUE(d.contains("T_C_tag"));
+    EXPECT_NEAR(d["T_C_tag"][3][3].get<double>(), 1.0, 1e-12);
+    EXPECT_GT(d["T_C_tag"][2][3].get<double>(), 0.3);  // tags are ~0.5 m away
+  }
+  // id 8's first corner: ViSP's ground truth (v u, libapriltag convention) is 51.611 245.347.
+  EXPECT_EQ(j["detections"][0]["id"], 8);
+  EXPECT_NEAR(j["detections"][0]["corners"][0][0].get<double>(), 245.347 - 0.5, 0.05);
+  EXPECT_NEAR(j["detections"][0]["corners"][0][1].get<double>(), 51.611 - 0.5, 0.05);
+
+  const std::string truncated =
+      std::string(SAMFOV_BINARY_DIR) + "/tests/perception_cli_truncated.png";
+  {
+    std::ifstream in(visp, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  const CliRun mixed = run("/no/such/image.png " + truncated + " " + visp + " --json");
+  EXPECT_EQ(mixed.exit_code, 1);
+  ASSERT_EQ(mixed.lines.size(), 3u);
+  EXPECT_TRUE(mixed.lines[0].contains("error"));
+  EXPECT_TRUE(mixed.lines[1].contains("error"));
+  EXPECT_NE(mixed.lines[1]["error"].get<std::string>().find("truncated"), std::string::npos);
+  EXPECT_FALSE(mixed.lines[2].contains("error"));
+  EXPECT_GT(mixed.lines[2]["detections"].size(), 0u);
+
+  EXPECT_EQ(run(visp + " --family tag99h99 --json").exit_code, 1);
+  EXPECT_EQ(run(visp + " --decimate 0 --json").exit_code, 1);
+  EXPECT_EQ(run(visp + " --tag-size 0.05 --json").exit_code, 1);  // needs --camera
+  EXPECT_EQ(run(visp + " --refine-edges sometimes --json").exit_code, 1);
+  // A camera of another size than the image: an error line, not a wrong pose.
+  const CliRun mismatch = run(visp + " --camera " + std::string(SAMFOV_SOURCE_DIR) +
+                              "/calib/cam0.yaml --tag-size 0.05 --json");
+  EXPECT_EQ(mismatch.exit_code, 1);
+  ASSERT_EQ(mismatch.lines.size(), 1u);
+  EXPECT_TRUE(mismatch.lines[0].contains("error"));
+}
+
+}  // namespace
