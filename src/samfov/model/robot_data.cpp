@@ -12,8 +12,6 @@ RobotData::RobotData() {
     a[i].setZero();
     f[i].setZero();
     Ic[i].setZero();
-    B[i].setZero();
-    Bc[i].setZero();
   }
 }
 

@@ -23,8 +23,6 @@ struct RobotData {
   std::array<Vector6, kDof> a;
   std::array<Vector6, kDof> f;
   std::array<Matrix6, kDof> Ic;  // composite inertia of the subtree
-  std::array<Matrix6, kDof> B;   // Echeandia & Wensing's B_i
-  std::array<Matrix6, kDof> Bc;
 
   // Results
   MatrixN M = MatrixN::Zero();  // mass matrix (computeMassMatrix)
