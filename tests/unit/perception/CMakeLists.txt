@@ -26,5 +26,5 @@ endif()
 find_package(nlohmann_json REQUIRED)
 samfov_add_test(test_perception_cli
   SOURCES test_cli_detect.cpp
-  DEPS nlohmann_json::nlohmann_json)
+  DEPS samfov::perception apriltag::apriltag nlohmann_json::nlohmann_json)
 add_dependencies(test_perception_cli samfov)

@@ -8,6 +8,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "samfov/core/rotation.hpp"
+#include "samfov/perception/camera_io.hpp"
+#include "synthetic_scene.hpp"
+
 namespace {
 
 const std::string kBinary = std::string(SAMFOV_BINARY_DIR) + "/bin/samfov";
@@ -93,6 +97,39 @@ TEST(CliDetect, JsonLinesWithTagPosesAndErrorLines) {
   EXPECT_EQ(mismatch.exit_code, 1);
   ASSERT_EQ(mismatch.lines.size(), 1u);
   EXPECT_TRUE(mismatch.lines[0].contains("error"));
+}
+
+TEST(CliDetect, SceneGivesBoxPoseAndHole) {
+  using namespace samfov;
+  const CameraModel cam =
+      loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml");
+  const Scene scene = loadScene(defaultScenePath());
+  const Eigen::Isometry3d T_C_O = test::cameraLookingAtBox(1.2, 55 * M_PI / 180, 200 * M_PI / 180);
+  const std::string png = std::string(SAMFOV_BINARY_DIR) + "/tests/perception_cli_box.png";
+  saveGrayImagePng(png, test::renderBoxTop(cam, scene, T_C_O, {}, 2.0, 4));
+  const CliRun r =
+      run(png + " --camera " + std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml --scene " +
+          defaultScenePath() + " --q \"0 0 -20 0 40 0 60 0\" --deg --json");
+  EXPECT_EQ(r.exit_code, 0);
+  ASSERT_EQ(r.lines.size(), 1u);
+  const auto& j = r.lines[0];
+  EXPECT_EQ(j["detections"].size(), 4u);
+  ASSERT_EQ(j["box"]["status"], "ok");
+  Eigen::Matrix4d T;
+  for (int a = 0; a < 4; ++a) {
+    for (int b = 0; b < 4; ++b) T(a, b) = j["box"]["T_C_O"][a][b].get<double>();
+  }
+  EXPECT_LT((T.topRightCorner<3, 1>() - T_C_O.translation()).norm(), 0.002);
+  EXPECT_LT(j["box"]["rms"].get<double>(), 0.5);
+  EXPECT_TRUE(j["box"].contains("T_W_O"));
+  ASSERT_EQ(j["hole"]["found"], true);
+  EXPECT_EQ(j["hole"]["method"], "predicted_roi");
+  const Eigen::Vector3d c(j["hole"]["center"][0].get<double>(),
+                          j["hole"]["center"][1].get<double>(),
+                          j["hole"]["center"][2].get<double>());
+  EXPECT_LT((c - (T_C_O * scene.T_O_H()).translation()).norm(), 0.003);
+  EXPECT_TRUE(j["hole"].contains("center_W"));
+  EXPECT_TRUE(j["hole"].contains("ellipse"));
 }
 
 }  // namespace
