@@ -5,7 +5,7 @@ samfov_add_test(calibration_hand_eye_real_test SOURCES test_hand_eye_real.cpp
   DEPS samfov::calibration)
 if(TARGET samfov_render)
   samfov_add_test(calibration_synthetic_test SOURCES test_synthetic.cpp
-    DEPS samfov::calibration samfov::render TIMEOUT 300)
+    DEPS samfov::calibration samfov::render LABELS integration TIMEOUT 300)
 endif()
 samfov_add_test(calibration_bad_input_test SOURCES test_bad_input.cpp DEPS samfov::calibration)
 add_dependencies(calibration_bad_input_test samfov)  # runs the CLI for the partial report

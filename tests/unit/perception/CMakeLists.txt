@@ -21,7 +21,7 @@ if(TARGET samfov_render)
   samfov_add_test(test_perception_render
     SOURCES test_render_scenes.cpp
     DEPS samfov::perception samfov::render
-    TIMEOUT 300)
+    LABELS integration TIMEOUT 300)
 endif()
 find_package(nlohmann_json REQUIRED)
 samfov_add_test(test_perception_cli
