@@ -149,7 +149,7 @@ int runDetect(DetectOptions opt) {
   }
   opt.params.refine_edges = opt.refine_edges == "on";
   if (!std::isfinite(opt.tag_size) || opt.tag_size < 0.0) {
-    throw Error("--tag-size", "expected a positive size in metres");
+    throw Error("--tag-size", "expected a size in metres >= 0 (0: no pose)");
   }
   std::optional<CameraModel> camera;
   if (!opt.camera.empty()) camera = loadCameraCalibration(opt.camera);

@@ -2,4 +2,3 @@ samfov_add_module(control
   SOURCES hierarchical_controller.cpp naive_controller.cpp setpoint_shaper.cpp
           controller_gains_io.cpp task_references.cpp control_internal.cpp
   DEPS samfov::model samfov::core)
-target_compile_definitions(samfov_control PRIVATE SAMFOV_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

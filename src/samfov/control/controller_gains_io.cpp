@@ -4,6 +4,8 @@
 #include <sstream>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/yaml_util.hpp"
+#include "samfov/model/urdf_loader.hpp"
 
 namespace samfov {
 namespace {
@@ -157,8 +159,6 @@ std::string controllerGainsToYaml(const ControllerGains& g) {
   return out.str();
 }
 
-std::string defaultControllerGainsPath() {
-  return std::string(SAMFOV_MODELS_DIR) + "/controller/default_gains.yaml";
-}
+std::string defaultControllerGainsPath() { return modelsDir() + "/controller/default_gains.yaml"; }
 
 }  // namespace samfov

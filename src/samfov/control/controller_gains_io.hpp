@@ -6,9 +6,12 @@
 #include <string>
 
 #include "samfov/control/controller_gains.hpp"
-#include "samfov/core/yaml_util.hpp"
 
 namespace samfov {
+
+namespace yaml {
+struct Node;  // core/yaml_util.hpp; kept out of this header so yaml-cpp stays out of control
+}  // namespace yaml
 
 /// Loads a gains file (format: models/controller/default_gains.yaml).
 ControllerGains loadControllerGains(const std::string& path);

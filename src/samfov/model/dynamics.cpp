@@ -101,7 +101,8 @@ inline void coriolisFromKinematics(RobotData& data) {
 
 }  // namespace
 
-const MatrixN& computeMassMatrix(const RobotModel& model, RobotData& data, const VectorN& q) {
+const MatrixN& computeMassMatrix(const RobotModel& model, RobotData& data,
+                                 const VectorN& q) noexcept {
   forwardKinematics(model, data, q);
   compositeInertias(data);
   massMatrixFromComposite(data);
@@ -109,7 +110,7 @@ const MatrixN& computeMassMatrix(const RobotModel& model, RobotData& data, const
 }
 
 const VectorN& rnea(const RobotModel& model, RobotData& data, const VectorN& q, const VectorN& qd,
-                    const VectorN& qdd) {
+                    const VectorN& qdd) noexcept {
   forwardKinematics(model, data, q, qd);
   Vector6 a_parent = gravityAcceleration(model);
   for (int i = 0; i < kDof; ++i) {
@@ -126,7 +127,7 @@ const VectorN& rnea(const RobotModel& model, RobotData& data, const VectorN& q, 
   return data.tau;
 }
 
-const VectorN& computeGravity(const RobotModel& model, RobotData& data, const VectorN& q) {
+const VectorN& computeGravity(const RobotModel& model, RobotData& data, const VectorN& q) noexcept {
   forwardKinematics(model, data, q);
   compositeInertias(data);
   gravityFromComposite(model, data);
@@ -134,7 +135,7 @@ const VectorN& computeGravity(const RobotModel& model, RobotData& data, const Ve
 }
 
 const MatrixN& computeCoriolisMatrix(const RobotModel& model, RobotData& data, const VectorN& q,
-                                     const VectorN& qd) {
+                                     const VectorN& qd) noexcept {
   forwardKinematics(model, data, q, qd);
   compositeInertias(data);
   coriolisFromKinematics(data);
@@ -142,7 +143,7 @@ const MatrixN& computeCoriolisMatrix(const RobotModel& model, RobotData& data, c
 }
 
 void computeAllTerms(const RobotModel& model, RobotData& data, const VectorN& q,
-                     const VectorN& qd) {
+                     const VectorN& qd) noexcept {
   forwardKinematics(model, data, q, qd);
   compositeInertias(data);
   massMatrixFromComposite(data);
@@ -151,7 +152,7 @@ void computeAllTerms(const RobotModel& model, RobotData& data, const VectorN& q,
 }
 
 double mechanicalEnergy(const RobotModel& model, RobotData& data, const VectorN& q,
-                        const VectorN& qd) {
+                        const VectorN& qd) noexcept {
   computeMassMatrix(model, data, q);
   double potential = 0.0;
   for (int i = 0; i < kDof; ++i) {

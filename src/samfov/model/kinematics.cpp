@@ -44,7 +44,7 @@ inline void placeBodies(const RobotModel& model, RobotData& data, const VectorN&
 
 }  // namespace
 
-void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q) {
+void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q) noexcept {
   placeBodies(model, data, q);
   for (int i = 0; i < kDof; ++i) {
     data.v[i].setZero();
@@ -53,7 +53,7 @@ void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& 
 }
 
 void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q,
-                       const VectorN& qd) {
+                       const VectorN& qd) noexcept {
   placeBodies(model, data, q);
   Vector6 v_parent = Vector6::Zero();
   for (int i = 0; i < kDof; ++i) {
@@ -63,13 +63,14 @@ void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& 
   }
 }
 
-Eigen::Isometry3d framePose(const RobotModel& model, const RobotData& data, int frame) {
+Eigen::Isometry3d framePose(const RobotModel& model, const RobotData& data, int frame) noexcept {
   const Frame& f = model.frames[frame];
   if (f.body < 0) return f.T_body_frame;
   return data.T_W_body[f.body] * f.T_body_frame;
 }
 
-void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame, Matrix6N& J) {
+void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame,
+                       Matrix6N& J) noexcept {
   J.setZero();
   const int body = model.frames[frame].body;
   const Eigen::Isometry3d T_W_f = framePose(model, data, frame);
@@ -79,7 +80,7 @@ void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame
 }
 
 void frameBodyJacobianDot(const RobotModel& model, const RobotData& data, int frame,
-                          Matrix6N& Jdot) {
+                          Matrix6N& Jdot) noexcept {
   // J = X S with X the world-to-frame map; Xdot = -X crm(v_body), so column j of Jdot is
   // X (Sdot_j - crm(v_body) S_j) = X crm(v_j - v_body) S_j.
   Jdot.setZero();
@@ -92,7 +93,7 @@ void frameBodyJacobianDot(const RobotModel& model, const RobotData& data, int fr
   }
 }
 
-Vector6 frameBodyTwist(const RobotModel& model, const RobotData& data, int frame) {
+Vector6 frameBodyTwist(const RobotModel& model, const RobotData& data, int frame) noexcept {
   const int body = model.frames[frame].body;
   if (body < 0) return Vector6::Zero();
   const Eigen::Isometry3d T_W_f = framePose(model, data, frame);

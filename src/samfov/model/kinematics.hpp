@@ -8,23 +8,24 @@
 namespace samfov {
 
 /// Poses of all bodies and their motion subspaces at q (velocities set to zero).
-void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q);
+void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q) noexcept;
 /// Also the body velocities and Sdot, which the Jacobian derivative and C need.
 void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& q,
-                       const VectorN& qd);
+                       const VectorN& qd) noexcept;
 
 /// Pose T_W_frame of a frame after forwardKinematics.
-Eigen::Isometry3d framePose(const RobotModel& model, const RobotData& data, int frame);
+Eigen::Isometry3d framePose(const RobotModel& model, const RobotData& data, int frame) noexcept;
 
 /// Body Jacobian of a frame, linear rows first: V = [v; w] of the frame origin, in the frame's
 /// axes (DESIGN.md: V1 = J1 qd). Needs forwardKinematics(q).
-void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame, Matrix6N& J);
+void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame,
+                       Matrix6N& J) noexcept;
 
 /// d/dt of frameBodyJacobian along qd. Needs forwardKinematics(q, qd).
 void frameBodyJacobianDot(const RobotModel& model, const RobotData& data, int frame,
-                          Matrix6N& Jdot);
+                          Matrix6N& Jdot) noexcept;
 
 /// Body twist [v; w] of a frame (linear first, frame axes). Needs forwardKinematics(q, qd).
-Vector6 frameBodyTwist(const RobotModel& model, const RobotData& data, int frame);
+Vector6 frameBodyTwist(const RobotModel& model, const RobotData& data, int frame) noexcept;
 
 }  // namespace samfov
