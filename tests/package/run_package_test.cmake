@@ -19,7 +19,7 @@ run_step("cmake --install" ${CMAKE_COMMAND} --install ${SAMFOV_BUILD_DIR} --pref
 # No build type: the consumer compiles fastest without optimisation.
 run_step("configure consumer" ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build
   -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_PREFIX_PATH=${prefix}
-  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_LINK_FLAGS}")
 run_step("build consumer" ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 
 # The consumer loads the installed URDF; the model's total mass is the sum of the URDF's moving

@@ -18,6 +18,11 @@
 // ---- Counting allocators. operator new is replaced (as the model's allocation test does), and
 // malloc itself is interposed through glibc's __libc_* entry points, because Eigen's
 // dynamic-size storage calls malloc directly and would bypass a counting operator new.
+// AddressSanitizer owns malloc itself, so under -DSAMFOV_SANITIZE=ON only operator new is counted.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kCountsMalloc = false;
+#else
+constexpr bool kCountsMalloc = true;
 extern "C" {
 void* __libc_malloc(std::size_t size);
 void* __libc_calloc(std::size_t count, std::size_t size);
@@ -25,13 +30,14 @@ void* __libc_realloc(void* p, std::size_t size);
 void* __libc_memalign(std::size_t alignment, std::size_t size);
 void __libc_free(void* p);
 }
+#endif
 
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_new_calls{0};
 std::atomic<long> g_malloc_calls{0};
 
-inline void countMalloc() {
+[[maybe_unused]] inline void countMalloc() {
   if (g_counting.load(std::memory_order_relaxed)) g_malloc_calls.fetch_add(1);
 }
 
@@ -42,6 +48,7 @@ void* countedNew(std::size_t size) {
 }
 }  // namespace
 
+#if !defined(__SANITIZE_ADDRESS__)
 extern "C" {
 void* malloc(std::size_t size) {
   countMalloc();
@@ -70,6 +77,7 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
 }
 void free(void* p) { __libc_free(p); }
 }
+#endif
 
 void* operator new(std::size_t size) { return countedNew(size); }
 void* operator new[](std::size_t size) { return countedNew(size); }
@@ -302,7 +310,9 @@ TEST(Allocation, TheCountersSeeAllocations) {
     EXPECT_GT(dynamic.norm(), 0.0);
   });
   EXPECT_GE(counts.first, 2);
-  EXPECT_GE(counts.second, 3);
+  if (kCountsMalloc) {
+    EXPECT_GE(counts.second, 3);
+  }
 }
 
 TEST(Allocation, StepFunctionsDoNotAllocate) {
