@@ -6,52 +6,18 @@
 #include <functional>
 
 #include <apriltag/apriltag.h>
-#include <apriltag/tag16h5.h>
-#include <apriltag/tag25h9.h>
-#include <apriltag/tag36h10.h>
-#include <apriltag/tag36h11.h>
-#include <apriltag/tagCircle21h7.h>
-#include <apriltag/tagCircle49h12.h>
-#include <apriltag/tagCustom48h12.h>
-#include <apriltag/tagStandard41h12.h>
-#include <apriltag/tagStandard52h13.h>
 
 #include "samfov/core/error.hpp"
+#include "samfov/perception/apriltag_family.hpp"
 
 namespace samfov {
 namespace {
 
-struct FamilyEntry {
-  const char* name;
-  apriltag_family_t* (*create)();
-  void (*destroy)(apriltag_family_t*);
-};
-
-const FamilyEntry kFamilies[] = {
-    {"tag36h11", tag36h11_create, tag36h11_destroy},
-    {"tag36h10", tag36h10_create, tag36h10_destroy},
-    {"tag25h9", tag25h9_create, tag25h9_destroy},
-    {"tag16h5", tag16h5_create, tag16h5_destroy},
-    {"tagCircle21h7", tagCircle21h7_create, tagCircle21h7_destroy},
-    {"tagCircle49h12", tagCircle49h12_create, tagCircle49h12_destroy},
-    {"tagCustom48h12", tagCustom48h12_create, tagCustom48h12_destroy},
-    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
-    {"tagStandard52h13", tagStandard52h13_create, tagStandard52h13_destroy},
-};
-
-const FamilyEntry* findFamily(const std::string& name) {
-  for (const FamilyEntry& entry : kFamilies) {
-    if (name == entry.name) return &entry;
-  }
-  return nullptr;
-}
-
 void validate(const AprilTagParams& p) {
-  const FamilyEntry* family = findFamily(p.family);
-  if (family == nullptr) {
+  const std::vector<std::string> families = supportedAprilTagFamilies();
+  if (std::find(families.begin(), families.end(), p.family) == families.end()) {
     std::string names;
-    for (const FamilyEntry& entry : kFamilies)
-      names += std::string(names.empty() ? "" : ", ") + entry.name;
+    for (const std::string& name : families) names += (names.empty() ? "" : ", ") + name;
     throw Error("apriltag",
                 "family: unsupported '" + p.family + "' (expected one of " + names + ")");
   }
@@ -88,22 +54,14 @@ bool detectionLess(const TagDetection& a, const TagDetection& b) {
 
 }  // namespace
 
-std::vector<std::string> supportedAprilTagFamilies() {
-  std::vector<std::string> names;
-  for (const FamilyEntry& entry : kFamilies) names.emplace_back(entry.name);
-  return names;
-}
-
 struct AprilTagDetector::Impl {
   AprilTagParams params;
-  const FamilyEntry* entry = nullptr;
-  apriltag_family_t* family = nullptr;
+  AprilTagFamilyPtr family{nullptr, nullptr};
   apriltag_detector_t* detector = nullptr;
   std::vector<std::uint8_t> scratch;  // copy of the input when libapriltag would blur it in place
 
   ~Impl() {
     if (detector != nullptr) apriltag_detector_destroy(detector);
-    if (family != nullptr) entry->destroy(family);
   }
 
   std::vector<TagDetection> run(const std::uint8_t* data, int width, int height, int stride,
@@ -159,13 +117,12 @@ struct AprilTagDetector::Impl {
 AprilTagDetector::AprilTagDetector(const AprilTagParams& params) : impl_(std::make_unique<Impl>()) {
   validate(params);
   impl_->params = params;
-  impl_->entry = findFamily(params.family);
-  impl_->family = impl_->entry->create();
+  impl_->family = createAprilTagFamily(params.family);
   impl_->detector = apriltag_detector_create();
   if (impl_->family == nullptr || impl_->detector == nullptr) {
     throw Error("apriltag", "family: could not create '" + params.family + "'");
   }
-  apriltag_detector_add_family_bits(impl_->detector, impl_->family, params.max_hamming);
+  apriltag_detector_add_family_bits(impl_->detector, impl_->family.get(), params.max_hamming);
   impl_->detector->quad_decimate = static_cast<float>(params.decimate);
   impl_->detector->quad_sigma = static_cast<float>(params.sigma);
   impl_->detector->nthreads = params.threads;
