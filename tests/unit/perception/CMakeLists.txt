@@ -22,6 +22,10 @@ if(TARGET samfov_render)
     SOURCES test_render_scenes.cpp
     DEPS samfov::perception samfov::render
     LABELS integration TIMEOUT 300)
+  samfov_add_test(test_perception_render_tag_corners
+    SOURCES test_render_tag_corners.cpp
+    DEPS samfov::perception samfov::render
+    LABELS integration TIMEOUT 300)
 endif()
 find_package(nlohmann_json REQUIRED)
 samfov_add_test(test_perception_cli

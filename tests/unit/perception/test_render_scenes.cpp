@@ -39,59 +39,6 @@ Eigen::Isometry3d cameraAround(const Scene& scene, double range, double elevatio
   return T;
 }
 
-TEST(RenderedScenes, TagCornersWithinPoint15PxOfTrueProjection) {
-  // The scene renderer's box tags (cam0 with its distortion), against the true projection of
-  // the tag corners at the render's own T_C_tag.
-  const RobotModel model = loadUrdf(defaultUrdfPath());
-  const Scene scene = loadScene(defaultScenePath());
-  const SceneRenderer renderer(model, scene);
-  const CameraModel cam = cam0();
-  RenderOptions options;
-  options.draw_robot = false;
-  options.supersample = 4;
-  Eigen::Vector2d mean_raw = Eigen::Vector2d::Zero();
-  int n = 0, within = 0;
-  double worst = 0.0, sum2 = 0.0;
-  for (const auto& [range, elevation, azimuth] : std::vector<std::tuple<double, double, double>>{
-           {0.8, 60, 190}, {1.0, 45, 230}, {1.2, 70, 160}}) {
-    const RenderResult image = renderer.render(cam, cameraAround(scene, range, elevation, azimuth),
-                                               VectorN::Zero(), options);
-    for (double decimate : {1.0, 2.0}) {
-      AprilTagParams params;
-      params.decimate = decimate;
-      const auto detections = AprilTagDetector(params).detect(viewOf(image));
-      EXPECT_EQ(detections.size(), scene.tags.size());
-      for (const TagDetection& d : detections) {
-        ASSERT_TRUE(image.T_C_tag.count(d.id)) << d.id;
-        const auto corners = tagCornersInTag(scene.findTag(d.id)->size_m);
-        for (int k = 0; k < 4; ++k) {
-          Eigen::Vector2d uv;
-          ASSERT_TRUE(project(cam, image.T_C_tag.at(d.id) * corners[k], &uv));
-          const double e = (d.corners[k] - uv).norm();
-          worst = std::max(worst, e);
-          // Target 0.15 px worst case: NOT met on these renders (see the printout); the bound
-          // asserted here is the measured worst case rounded up, the RMS is asserted below.
-          EXPECT_LT(e, 0.3) << "range " << range << " id " << d.id << " corner " << k;
-          sum2 += e * e;
-          within += e < 0.15;
-          mean_raw += d.corners[k] + Eigen::Vector2d::Constant(kLibApriltagPixelOffset) - uv;
-          ++n;
-        }
-      }
-    }
-  }
-  mean_raw /= n;
-  EXPECT_NEAR(mean_raw.x(), 0.5, 0.05);
-  EXPECT_NEAR(mean_raw.y(), 0.5, 0.05);
-  const double rms = std::sqrt(sum2 / n);
-  EXPECT_LT(rms, 0.1);
-  std::printf(
-      "[render] %d corners: rms %.4f px, worst %.4f px from the true projection, %d within 0.15 "
-      "px; "
-      "libapriltag raw offset (%.4f, %.4f) px\n",
-      n, rms, worst, within, mean_raw.x(), mean_raw.y());
-}
-
 TEST(RenderedScenes, BoxPoseAndHoleAt1200mmFromCam0) {
   const RobotModel model = loadUrdf(defaultUrdfPath());
   const Scene scene = loadScene(defaultScenePath());
