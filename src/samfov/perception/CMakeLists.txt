@@ -7,6 +7,6 @@ if(NOT TARGET apriltag::apriltag)
 endif()
 find_package(Ceres REQUIRED)
 samfov_add_module(perception
-  SOURCES camera_model.cpp camera_io.cpp apriltag_detector.cpp apriltag_family.cpp tag_pose.cpp image_io.cpp box_pose.cpp hole_detector.cpp tracked_detector.cpp target_tracker.cpp
+  SOURCES camera_model.cpp camera_io.cpp apriltag_detector.cpp tag_corner_refinement.cpp apriltag_family.cpp tag_pose.cpp image_io.cpp box_pose.cpp hole_detector.cpp tracked_detector.cpp target_tracker.cpp
   DEPS samfov::model
   PRIVATE_DEPS ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres)

@@ -6,9 +6,11 @@
 #include <functional>
 
 #include <apriltag/apriltag.h>
+#include <Eigen/Geometry>
 
 #include "samfov/core/error.hpp"
 #include "samfov/perception/apriltag_family.hpp"
+#include "samfov/perception/tag_corner_refinement.hpp"
 
 namespace samfov {
 namespace {
@@ -59,14 +61,21 @@ struct AprilTagDetector::Impl {
   AprilTagFamilyPtr family{nullptr, nullptr};
   apriltag_detector_t* detector = nullptr;
   std::vector<std::uint8_t> scratch;  // copy of the input when libapriltag would blur it in place
+  LensUndistortion lens;
+  CornerRefinementOptions refinement;
 
   ~Impl() {
     if (detector != nullptr) apriltag_detector_destroy(detector);
   }
 
-  std::vector<TagDetection> run(const std::uint8_t* data, int width, int height, int stride,
-                                double offset_x, double offset_y) {
+  /// Detects in the region of `full` at (x0, y0) of size width x height; the corner refinement
+  /// samples `full` itself, so that a crop gives the full frame's answer.
+  std::vector<TagDetection> run(const GrayImageView& full, int x0, int y0, int width, int height) {
     std::vector<TagDetection> out;
+    if (full.data == nullptr) return out;
+    const std::uint8_t* data = full.data + static_cast<std::size_t>(y0) * full.stride + x0;
+    const int stride = full.stride;
+    const double offset_x = x0, offset_y = y0;
     if (data == nullptr || width <= 0 || height <= 0 || stride < width) return out;
     // libapriltag's fixed-point points limit images to < 32768 pixels per side; its decimation
     // needs a few pixels.
@@ -106,6 +115,13 @@ struct AprilTagDetector::Impl {
       to_output(0, 2) = offset_x - shift;
       to_output(1, 2) = offset_y - shift;
       d.H = to_output * H;
+      if (params.refine_corners) {
+        const bool mapped = lens.undistort && lens.distort;
+        if (refineQuadCorners(full, &d.corners, refinement, mapped ? &lens : nullptr).ok) {
+          d.H = homographyFromTagCorners(d.corners);
+          d.center = (d.H * Eigen::Vector3d::UnitZ()).hnormalized();
+        }
+      }
       out.push_back(d);
     }
     apriltag_detections_destroy(detections);
@@ -128,6 +144,7 @@ AprilTagDetector::AprilTagDetector(const AprilTagParams& params) : impl_(std::ma
   impl_->detector->nthreads = params.threads;
   impl_->detector->refine_edges = params.refine_edges;
   impl_->detector->decode_sharpening = params.decode_sharpening;
+  impl_->refinement.border_bits = impl_->family->width_at_border;
 }
 
 AprilTagDetector::~AprilTagDetector() = default;
@@ -136,8 +153,11 @@ AprilTagDetector& AprilTagDetector::operator=(AprilTagDetector&&) noexcept = def
 
 const AprilTagParams& AprilTagDetector::params() const { return impl_->params; }
 
+void AprilTagDetector::setLensUndistortion(LensUndistortion lens) { impl_->lens = std::move(lens); }
+
 std::vector<TagDetection> AprilTagDetector::detect(const GrayImageView& image) {
-  return impl_->run(image.data, image.width, image.height, image.stride, 0.0, 0.0);
+  if (image.stride < image.width) return {};
+  return impl_->run(image, 0, 0, image.width, image.height);
 }
 
 std::vector<TagDetection> AprilTagDetector::detectInRegion(const GrayImageView& image, int x0,
@@ -151,8 +171,8 @@ std::vector<TagDetection> AprilTagDetector::detectInRegion(const GrayImageView& 
   x0 -= x0 % align;
   y0 -= y0 % align;
   if (x1 <= x0 || y1 <= y0) return {};
-  const std::uint8_t* origin = image.data + static_cast<std::size_t>(y0) * image.stride + x0;
-  return impl_->run(origin, x1 - x0, y1 - y0, image.stride, x0, y0);
+  if (image.stride < image.width) return {};
+  return impl_->run(image, x0, y0, x1 - x0, y1 - y0);
 }
 
 }  // namespace samfov

@@ -5,9 +5,14 @@
 /// Pixel convention of the returned corners: OpenCV's (centre of the top-left pixel = (0, 0)).
 /// libapriltag 3.3 itself reports corners in a convention where the top-left pixel's centre is
 /// (0.5, 0.5) (see kLibApriltagPixelOffset); the detector subtracts that offset.
+///
+/// With refine_corners, the corners are not libapriltag's but those of a sub-pixel line fit to
+/// each quad edge on the full-resolution image (tag_corner_refinement.hpp), optionally in
+/// undistorted pixels (setLensUndistortion); libapriltag's raw corners come with it off.
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +30,11 @@ struct AprilTagParams {
   double sigma = 0.0;     // quad_sigma (Gaussian blur), >= 0
   int threads = 1;        // nthreads, 1..64
   bool refine_edges = true;
+  /// Re-fit the quad corners by sub-pixel edge lines on the full-resolution image
+  /// (refineQuadCorners). On by default: on rendered cam0 images it brings the worst corner from
+  /// 0.24 px to under 0.15 px of the true projection. Off gives libapriltag's raw corners
+  /// (shifted to OpenCV's convention), which is what published raw-corner datasets hold.
+  bool refine_corners = true;
   double decode_sharpening = 0.25;
   int max_hamming = 2;  // detections with more bit errors are dropped (0..3)
 };
@@ -42,6 +52,14 @@ struct TagDetection {
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
   /// Homography from tag coordinates ([-1,1]^2) to OpenCV pixels (row-major).
   Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+};
+
+/// Maps between a lens's distorted pixels and undistorted (pinhole) pixels, both in OpenCV's
+/// convention. Given to the detector, the corner refinement fits straight edge lines in
+/// undistorted pixels, where a tag's edges are straight. Either map may be slow-ish (iterative).
+struct LensUndistortion {
+  std::function<Eigen::Vector2d(const Eigen::Vector2d&)> undistort;
+  std::function<Eigen::Vector2d(const Eigen::Vector2d&)> distort;
 };
 
 /// A borrowed 8-bit grey image; row r starts at data + r * stride.
@@ -72,6 +90,10 @@ class AprilTagDetector {
                                            int h);
 
   const AprilTagParams& params() const;
+
+  /// The lens the corner refinement (refine_corners) undoes; empty maps (the default) fit the
+  /// edges in image pixels.
+  void setLensUndistortion(LensUndistortion lens);
 
  private:
   struct Impl;

@@ -4,6 +4,9 @@
 
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "samfov/core/rotation.hpp"
 #include "samfov/perception/apriltag_detector.hpp"
@@ -35,6 +38,7 @@ TEST(AprilTagRealData, SwarmathonAll47DetectionsMatchWithinPoint2Px) {
   AprilTagParams params;
   params.decimate = 1.0;
   params.refine_edges = false;
+  params.refine_corners = false;  // the expected corners are libapriltag's raw output
   AprilTagDetector detector(params);
   int total_expected = 0, total_matched = 0;
   double worst = 0.0;
@@ -125,46 +129,93 @@ TEST(AprilTagRealData, VispTwelveTagsCornersAndPoses) {
   cam.cx = 312.1889954;
   cam.cy = 243.4373779;
   const double size = 0.053;
-  AprilTagParams params;
-  params.decimate = 1.0;
-  AprilTagDetector detector(params);
   const GrayImage image = loadGrayImage(kData + "visp-apriltag/AprilTag.png");
-  const auto detections = detector.detect(image.view());
-  EXPECT_EQ(detections.size(), 12u);
-  double worst_corner = 0.0, worst_t = 0.0, worst_r = 0.0, worst_t_lib = 0.0, worst_r_lib = 0.0;
-  int found = 0;
-  for (const TagDetection& d : detections) {
-    const auto it = truth.find(d.id);
-    ASSERT_NE(it, truth.end()) << d.id;
-    ++found;
-    const double corner_error =
-        maxCornerDistance(toLibApriltagConvention(d.corners), it->second.corners_lib);
-    worst_corner = std::max(worst_corner, corner_error);
-    EXPECT_LT(corner_error, 0.5) << d.id;
-    const TagPose pose = estimateTagPoseIppe(cam, d.corners, size);
-    ASSERT_TRUE(pose.valid);
-    const Eigen::Isometry3d T_C_visp = vispTagFrameFromApriltag(pose.T_C_tag);
-    const double t_err = (T_C_visp.translation() - it->second.T_C_visp.translation()).norm();
-    const double r_err =
-        rotationAngle(T_C_visp.linear().transpose() * it->second.T_C_visp.linear());
-    EXPECT_LT(t_err, 0.005) << d.id;
-    EXPECT_LT(r_err, 0.3 * M_PI / 180.0) << d.id;
-    worst_t = std::max(worst_t, t_err);
-    worst_r = std::max(worst_r, r_err);
-    const TagPose lib = estimateTagPoseApriltag(cam, d, size);
-    const Eigen::Isometry3d T_lib = vispTagFrameFromApriltag(lib.T_C_tag);
-    worst_t_lib =
-        std::max(worst_t_lib, (T_lib.translation() - it->second.T_C_visp.translation()).norm());
-    worst_r_lib = std::max(
-        worst_r_lib, rotationAngle(T_lib.linear().transpose() * it->second.T_C_visp.linear()));
+  // ViSP's corners and poses come from its own libapriltag detection: the raw corners must
+  // match them; the refined corners are reported against them too.
+  double raw_normal_rms = 0.0;
+  for (const bool refine_corners : {false, true}) {
+    AprilTagParams params;
+    params.decimate = 1.0;
+    params.refine_corners = refine_corners;
+    AprilTagDetector detector(params);
+    const auto detections = detector.detect(image.view());
+    EXPECT_EQ(detections.size(), 12u);
+    double worst_corner = 0.0, worst_t = 0.0, worst_r = 0.0, worst_t_lib = 0.0, worst_r_lib = 0.0;
+    double corner_sum2 = 0.0;
+    int found = 0;
+    // The 12 tags are printed on one flat sheet: the spread of their normals and the distance of
+    // their centres from a common plane measure the per-tag pose noise without ViSP's poses.
+    std::vector<Eigen::Vector3d> normals, centres;
+    for (const TagDetection& d : detections) {
+      const auto it = truth.find(d.id);
+      ASSERT_NE(it, truth.end()) << d.id;
+      ++found;
+      const double corner_error =
+          maxCornerDistance(toLibApriltagConvention(d.corners), it->second.corners_lib);
+      worst_corner = std::max(worst_corner, corner_error);
+      const Corners lib_convention = toLibApriltagConvention(d.corners);
+      for (int k = 0; k < 4; ++k) {
+        corner_sum2 += (lib_convention[k] - it->second.corners_lib[k]).squaredNorm();
+      }
+      EXPECT_LT(corner_error, 0.5) << d.id;
+      const TagPose pose = estimateTagPoseIppe(cam, d.corners, size);
+      ASSERT_TRUE(pose.valid);
+      const Eigen::Isometry3d T_C_visp = vispTagFrameFromApriltag(pose.T_C_tag);
+      const double t_err = (T_C_visp.translation() - it->second.T_C_visp.translation()).norm();
+      const double r_err =
+          rotationAngle(T_C_visp.linear().transpose() * it->second.T_C_visp.linear());
+      // ViSP's poses come from libapriltag's raw corners: the raw path must reproduce them;
+      // the refined corners' poses differ from them by the refinement's own shift.
+      EXPECT_LT(t_err, 0.005) << d.id;
+      EXPECT_LT(r_err, (refine_corners ? 0.5 : 0.3) * M_PI / 180.0) << d.id;
+      worst_t = std::max(worst_t, t_err);
+      worst_r = std::max(worst_r, r_err);
+      normals.push_back(pose.T_C_tag.linear().col(2));
+      centres.push_back(pose.T_C_tag.translation());
+      const TagPose lib = estimateTagPoseApriltag(cam, d, size);
+      const Eigen::Isometry3d T_lib = vispTagFrameFromApriltag(lib.T_C_tag);
+      worst_t_lib =
+          std::max(worst_t_lib, (T_lib.translation() - it->second.T_C_visp.translation()).norm());
+      worst_r_lib = std::max(
+          worst_r_lib, rotationAngle(T_lib.linear().transpose() * it->second.T_C_visp.linear()));
+    }
+    EXPECT_EQ(found, 12);
+    Eigen::Vector3d mean_normal = Eigen::Vector3d::Zero(), mean_centre = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+      mean_normal += normals[i];
+      mean_centre += centres[i];
+    }
+    mean_normal.normalize();
+    mean_centre /= std::max<std::size_t>(1, centres.size());
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    double normal_sum2 = 0.0;
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+      const double a = std::acos(std::min(1.0, normals[i].dot(mean_normal)));
+      normal_sum2 += a * a;
+      scatter += (centres[i] - mean_centre) * (centres[i] - mean_centre).transpose();
+    }
+    const double normal_rms = std::sqrt(normal_sum2 / std::max<std::size_t>(1, normals.size()));
+    const double plane_rms =
+        std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvalues()(0) /
+                  std::max<std::size_t>(1, centres.size()));
+    std::printf(
+        "[visp-apriltag] refine_corners %s: sheet flatness from the 12 IPPE poses: normals "
+        "%.3f deg rms from their mean, centres %.3f mm rms from their plane\n",
+        refine_corners ? "on " : "off", normal_rms * 180 / M_PI, 1e3 * plane_rms);
+    // The refinement must not make the sheet less flat than the raw corners do.
+    if (refine_corners) {
+      EXPECT_LT(normal_rms, 1.1 * raw_normal_rms);
+    } else {
+      raw_normal_rms = normal_rms;
+    }
+    std::printf(
+        "[visp-apriltag] refine_corners %s: %d/12 found, worst corner %.4f px (rms %.4f); IPPE "
+        "worst %.3f mm %.4f deg; estimate_tag_pose worst %.3f mm %.4f deg\n",
+        refine_corners ? "on " : "off", found, worst_corner,
+        std::sqrt(corner_sum2 / std::max(1, 4 * found)), 1e3 * worst_t, worst_r * 180 / M_PI,
+        1e3 * worst_t_lib, worst_r_lib * 180 / M_PI);
+    EXPECT_LT(worst_t_lib, 0.005);
   }
-  EXPECT_EQ(found, 12);
-  std::printf(
-      "[visp-apriltag] %d/12 found, worst corner %.4f px; IPPE worst %.3f mm %.4f deg; "
-      "estimate_tag_pose worst %.3f mm %.4f deg\n",
-      found, worst_corner, 1e3 * worst_t, worst_r * 180 / M_PI, 1e3 * worst_t_lib,
-      worst_r_lib * 180 / M_PI);
-  EXPECT_LT(worst_t_lib, 0.005);
 }
 
 TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
@@ -175,50 +226,65 @@ TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
   cam.cx = 320.0;
   cam.cy = 240.0;
   const std::string dir = kData + "visp-apriltag-benchmark-640x480/";
-  AprilTagParams params;
-  params.decimate = 1.0;
-  AprilTagDetector detector(params);
   const GrayImage image = loadGrayImage(dir + "tag36_11_640x480.png");
-  const auto detections = detector.detect(image.view());
-  EXPECT_EQ(detections.size(), 5u);
-  int checked = 0;
-  for (const TagDetection& d : detections) {
-    ASSERT_GE(d.id, 0);
-    ASSERT_LE(d.id, 4);
-    std::ifstream file(dir + "cMo_" + std::to_string(d.id) + ".txt");
-    Eigen::Matrix4d M;
-    for (int r = 0; r < 4; ++r) {
-      for (int c = 0; c < 4; ++c) file >> M(r, c);
+  for (const bool refine_corners : {false, true}) {
+    AprilTagParams params;
+    params.decimate = 1.0;
+    params.refine_corners = refine_corners;
+    AprilTagDetector detector(params);
+    const auto detections = detector.detect(image.view());
+    EXPECT_EQ(detections.size(), 5u);
+    int checked = 0;
+    double sum_t = 0.0, sum_r = 0.0, sum_t_lib = 0.0, sum_r_lib = 0.0;
+    for (const TagDetection& d : detections) {
+      ASSERT_GE(d.id, 0);
+      ASSERT_LE(d.id, 4);
+      std::ifstream file(dir + "cMo_" + std::to_string(d.id) + ".txt");
+      Eigen::Matrix4d M;
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) file >> M(r, c);
+      }
+      ASSERT_TRUE(file);
+      Eigen::Isometry3d T_C_visp_true = Eigen::Isometry3d::Identity();
+      T_C_visp_true.linear() = M.topLeftCorner<3, 3>();
+      T_C_visp_true.translation() = M.topRightCorner<3, 1>();
+      const double size = d.id <= 2 ? 0.20 : 0.10;
+      // The TRUE corners match the detection only in AprilTag's frame (ViSP's flipped back).
+      const Eigen::Isometry3d T_C_tag_true = vispTagFrameFromApriltag(T_C_visp_true);
+      const double true_rms = tagReprojectionRms(cam, d.corners, size, T_C_tag_true);
+      const double unflipped_rms = tagReprojectionRms(cam, d.corners, size, T_C_visp_true);
+      EXPECT_LT(true_rms, 1.5) << d.id;
+      EXPECT_GT(unflipped_rms, 5.0) << d.id;
+      const TagPose pose = estimateTagPoseIppe(cam, d.corners, size);
+      ASSERT_TRUE(pose.valid);
+      const double t_err = (pose.T_C_tag.translation() - T_C_tag_true.translation()).norm();
+      const double r_err = rotationAngle(pose.T_C_tag.linear().transpose() * T_C_tag_true.linear());
+      const TagPose lib = estimateTagPoseApriltag(cam, d, size);
+      const double t_lib = (lib.T_C_tag.translation() - T_C_tag_true.translation()).norm();
+      const double r_lib = rotationAngle(lib.T_C_tag.linear().transpose() * T_C_tag_true.linear());
+      std::printf(
+          "[visp-benchmark] refine_corners %s id %d range %.3f m: IPPE %.2f mm %.3f deg (rms %.3f "
+          "px), "
+          "estimate_tag_pose %.2f mm %.3f deg; true-pose corner rms %.3f px\n",
+          refine_corners ? "on " : "off", d.id, T_C_tag_true.translation().norm(), 1e3 * t_err,
+          r_err * 180 / M_PI, pose.reprojection_rms_px, 1e3 * t_lib, r_lib * 180 / M_PI, true_rms);
+      // Published figures for estimate_tag_pose: 1.5..20.8 mm, 0.11..0.33 deg at 1.6..3.0 m.
+      EXPECT_LT(t_err, 0.03) << d.id;
+      EXPECT_LT(r_err, 1.0 * M_PI / 180.0) << d.id;
+      sum_t += t_err;
+      sum_r += r_err;
+      sum_t_lib += t_lib;
+      sum_r_lib += r_lib;
+      ++checked;
     }
-    ASSERT_TRUE(file);
-    Eigen::Isometry3d T_C_visp_true = Eigen::Isometry3d::Identity();
-    T_C_visp_true.linear() = M.topLeftCorner<3, 3>();
-    T_C_visp_true.translation() = M.topRightCorner<3, 1>();
-    const double size = d.id <= 2 ? 0.20 : 0.10;
-    // The TRUE corners match the detection only in AprilTag's frame (ViSP's flipped back).
-    const Eigen::Isometry3d T_C_tag_true = vispTagFrameFromApriltag(T_C_visp_true);
-    const double true_rms = tagReprojectionRms(cam, d.corners, size, T_C_tag_true);
-    const double unflipped_rms = tagReprojectionRms(cam, d.corners, size, T_C_visp_true);
-    EXPECT_LT(true_rms, 1.5) << d.id;
-    EXPECT_GT(unflipped_rms, 5.0) << d.id;
-    const TagPose pose = estimateTagPoseIppe(cam, d.corners, size);
-    ASSERT_TRUE(pose.valid);
-    const double t_err = (pose.T_C_tag.translation() - T_C_tag_true.translation()).norm();
-    const double r_err = rotationAngle(pose.T_C_tag.linear().transpose() * T_C_tag_true.linear());
-    const TagPose lib = estimateTagPoseApriltag(cam, d, size);
-    const double t_lib = (lib.T_C_tag.translation() - T_C_tag_true.translation()).norm();
-    const double r_lib = rotationAngle(lib.T_C_tag.linear().transpose() * T_C_tag_true.linear());
+    EXPECT_EQ(checked, 5);
     std::printf(
-        "[visp-benchmark] id %d range %.3f m: IPPE %.2f mm %.3f deg (rms %.3f px), "
-        "estimate_tag_pose %.2f mm %.3f deg; true-pose corner rms %.3f px\n",
-        d.id, T_C_tag_true.translation().norm(), 1e3 * t_err, r_err * 180 / M_PI,
-        pose.reprojection_rms_px, 1e3 * t_lib, r_lib * 180 / M_PI, true_rms);
-    // Published figures for estimate_tag_pose: 1.5..20.8 mm, 0.11..0.33 deg at 1.6..3.0 m.
-    EXPECT_LT(t_err, 0.03) << d.id;
-    EXPECT_LT(r_err, 1.0 * M_PI / 180.0) << d.id;
-    ++checked;
+        "[visp-benchmark] refine_corners %s: mean IPPE %.2f mm %.3f deg, estimate_tag_pose %.2f mm "
+        "%.3f deg\n",
+        refine_corners ? "on " : "off", 1e3 * sum_t / std::max(1, checked),
+        sum_r / std::max(1, checked) * 180 / M_PI, 1e3 * sum_t_lib / std::max(1, checked),
+        sum_r_lib / std::max(1, checked) * 180 / M_PI);
   }
-  EXPECT_EQ(checked, 5);
 }
 
 }  // namespace

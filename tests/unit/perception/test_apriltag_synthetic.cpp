@@ -39,39 +39,68 @@ CameraModel camera() { return makePinholeCamera(1280, 960, 70.0 * M_PI / 180.0);
 TEST(AprilTagSynthetic, CornersInOpenCvConventionAndDetPOrder) {
   const CameraModel cam = camera();
   const double size = 0.08;
-  for (double decimate : {1.0, 2.0}) {
+  for (const bool refine_corners : {false, true})
+    for (double decimate : {1.0, 2.0}) {
+      AprilTagParams params;
+      params.decimate = decimate;
+      params.refine_corners = refine_corners;
+      AprilTagDetector detector(params);
+      Eigen::Vector2d mean_raw_offset = Eigen::Vector2d::Zero();
+      int count = 0;
+      double max_error = 0.0;
+      for (const Case& c : cases()) {
+        GrayImage image = test::uniformImage(cam.width, cam.height, 128);
+        test::rasteriseTag(cam, c.T_C_tag, test::tag36h11Texture(c.id), size, &image);
+        const auto detections = detector.detect(image.view());
+        ASSERT_EQ(detections.size(), 1u) << "id " << c.id << " decimate " << decimate;
+        EXPECT_EQ(detections[0].id, c.id);
+        EXPECT_EQ(detections[0].hamming, 0);
+        const auto truth = test::trueCorners(cam, c.T_C_tag, size);
+        for (int k = 0; k < 4; ++k) {
+          const double error = (detections[0].corners[k] - truth[k]).norm();
+          max_error = std::max(max_error, error);
+          EXPECT_LT(error, refine_corners ? 0.05 : 0.15)
+              << "id " << c.id << " corner " << k << " decimate " << decimate;
+          // libapriltag's raw output is ours + kLibApriltagPixelOffset.
+          mean_raw_offset += detections[0].corners[k] +
+                             Eigen::Vector2d::Constant(kLibApriltagPixelOffset) - truth[k];
+          ++count;
+        }
+      }
+      mean_raw_offset /= count;
+      // The convention check: libapriltag's own corners sit +0.5 px from OpenCV's in x and y.
+      EXPECT_NEAR(mean_raw_offset.x(), 0.5, refine_corners ? 0.02 : 0.06);
+      EXPECT_NEAR(mean_raw_offset.y(), 0.5, refine_corners ? 0.02 : 0.06);
+      std::printf(
+          "[synthetic] refine_corners %s decimate %.0f: max corner error %.4f px, mean (corner + "
+          "0.5 - truth) (%.4f, %.4f) px\n",
+          refine_corners ? "on " : "off", decimate, max_error, mean_raw_offset.x(),
+          mean_raw_offset.y());
+    }
+}
+
+TEST(AprilTagSynthetic, HomographyMapsTagCornersToTheCorners) {
+  // libapriltag's H maps (-1, 1), (1, 1), (1, -1), (-1, -1) to det->p[0..3] and (0, 0) to the
+  // centre; the refined detection's H (rebuilt from its corners) keeps that correspondence.
+  const CameraModel cam = camera();
+  const std::array<Eigen::Vector2d, 4> tag = {Eigen::Vector2d(-1, 1), Eigen::Vector2d(1, 1),
+                                              Eigen::Vector2d(1, -1), Eigen::Vector2d(-1, -1)};
+  for (const bool refine_corners : {false, true}) {
     AprilTagParams params;
-    params.decimate = decimate;
+    params.refine_corners = refine_corners;
     AprilTagDetector detector(params);
-    Eigen::Vector2d mean_raw_offset = Eigen::Vector2d::Zero();
-    int count = 0;
-    double max_error = 0.0;
     for (const Case& c : cases()) {
       GrayImage image = test::uniformImage(cam.width, cam.height, 128);
-      test::rasteriseTag(cam, c.T_C_tag, test::tag36h11Texture(c.id), size, &image);
+      test::rasteriseTag(cam, c.T_C_tag, test::tag36h11Texture(c.id), 0.08, &image);
       const auto detections = detector.detect(image.view());
-      ASSERT_EQ(detections.size(), 1u) << "id " << c.id << " decimate " << decimate;
-      EXPECT_EQ(detections[0].id, c.id);
-      EXPECT_EQ(detections[0].hamming, 0);
-      const auto truth = test::trueCorners(cam, c.T_C_tag, size);
+      ASSERT_EQ(detections.size(), 1u);
+      const TagDetection& d = detections[0];
       for (int k = 0; k < 4; ++k) {
-        const double error = (detections[0].corners[k] - truth[k]).norm();
-        max_error = std::max(max_error, error);
-        EXPECT_LT(error, 0.15) << "id " << c.id << " corner " << k << " decimate " << decimate;
-        // libapriltag's raw output is ours + kLibApriltagPixelOffset.
-        mean_raw_offset += detections[0].corners[k] +
-                           Eigen::Vector2d::Constant(kLibApriltagPixelOffset) - truth[k];
-        ++count;
+        const Eigen::Vector2d p = (d.H * tag[k].homogeneous()).hnormalized();
+        EXPECT_LT((p - d.corners[k]).norm(), 1e-6) << "corner " << k;
       }
+      EXPECT_LT(((d.H * Eigen::Vector3d::UnitZ()).hnormalized() - d.center).norm(), 1e-6);
     }
-    mean_raw_offset /= count;
-    // The convention check: libapriltag's own corners sit +0.5 px from OpenCV's in x and y.
-    EXPECT_NEAR(mean_raw_offset.x(), 0.5, 0.06);
-    EXPECT_NEAR(mean_raw_offset.y(), 0.5, 0.06);
-    std::printf(
-        "[synthetic] decimate %.0f: max corner error %.4f px, mean raw libapriltag offset (%.4f, "
-        "%.4f) px\n",
-        decimate, max_error, mean_raw_offset.x(), mean_raw_offset.y());
   }
 }
 
