@@ -27,6 +27,7 @@ struct DetectOptions {
   std::vector<std::string> images;
   AprilTagParams params;
   std::string refine_edges = "on";
+  std::string refine_corners = "on";
   std::string camera;
   double tag_size = 0.0;
   std::string scene;
@@ -148,6 +149,10 @@ int runDetect(DetectOptions opt) {
     throw Error("--refine-edges", "expected 'on' or 'off', got '" + opt.refine_edges + "'");
   }
   opt.params.refine_edges = opt.refine_edges == "on";
+  if (opt.refine_corners != "on" && opt.refine_corners != "off") {
+    throw Error("--refine-corners", "expected 'on' or 'off', got '" + opt.refine_corners + "'");
+  }
+  opt.params.refine_corners = opt.refine_corners == "on";
   if (!std::isfinite(opt.tag_size) || opt.tag_size < 0.0) {
     throw Error("--tag-size", "expected a size in metres >= 0 (0: no pose)");
   }
@@ -212,6 +217,9 @@ const Registrar registrar("detect", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--sigma", opt->params.sigma, "quad_sigma, Gaussian blur, >= 0 (default 0)");
   sub->add_option("--threads", opt->params.threads, "detector threads (default 1)");
   sub->add_option("--refine-edges", opt->refine_edges, "on|off (default on)");
+  sub->add_option("--refine-corners", opt->refine_corners,
+                  "on|off: sub-pixel edge-line corner refinement (default on; off gives "
+                  "libapriltag's raw corners)");
   sub->add_option("--camera", opt->camera, "OpenCV FileStorage calibration (calib/cam0.yaml)");
   sub->add_option("--tag-size", opt->tag_size,
                   "tag size in metres (black square edge), for T_C_tag");
