@@ -1,10 +1,12 @@
 // Perception timings: full-frame AprilTag detection (the plain libapriltag detector, the peer)
 // against ROI-tracked detection, on real images (ViSP's 640x480 photo, a Swarmathon photo) and on
-// a rendered 1280x960 cam0 sequence of the box top (exact rasteriser of the unit tests).
+// a rendered 1280x960 cam0 sequence of the box top (exact rasteriser of the unit tests), and the
+// cost of the sub-pixel corner refinement (refine_corners) per tag.
 #include <benchmark/benchmark.h>
 
 #include "samfov/perception/camera_io.hpp"
 #include "samfov/perception/image_io.hpp"
+#include "samfov/perception/tag_corner_refinement.hpp"
 #include "samfov/perception/tracked_detector.hpp"
 #include "unit/perception/synthetic_scene.hpp"
 
@@ -39,15 +41,42 @@ const GrayImage& realImage(int which) {
   return which == 0 ? visp : swarm;
 }
 
+/// range(0): decimate; refine_corners is the default (on) unless the benchmark sets it.
 AprilTagParams paramsFor(const benchmark::State& state) {
   AprilTagParams p;
   p.decimate = static_cast<double>(state.range(0));
   return p;
 }
 
+/// One tag's corner refinement per iteration (cycling over the image's raw detections).
+/// range(0): 0 = rendered cam0 frame (4 tags, ~100 px), 1 = ViSP photo (12 tags, ~45 px);
+/// range(1): 1 = fit in undistorted pixels through cam0's lens maps.
+void BM_RefineCorners_PerTag(benchmark::State& state) {
+  const bool rendered = state.range(0) == 0;
+  const GrayImage& image = rendered ? renderedSequence()[0] : realImage(0);
+  AprilTagParams raw;
+  raw.decimate = 2.0;
+  raw.refine_corners = false;
+  const auto detections = AprilTagDetector(raw).detect(image.view());
+  const LensUndistortion lens = lensUndistortionOf(
+      loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml"));
+  const LensUndistortion* maps = state.range(1) == 1 ? &lens : nullptr;
+  std::size_t i = 0, failed = 0;
+  for (auto _ : state) {
+    if (detections.empty()) break;
+    auto corners = detections[i++ % detections.size()].corners;
+    failed += !refineQuadCorners(image.view(), &corners, CornerRefinementOptions{}, maps).ok;
+    benchmark::DoNotOptimize(corners);
+  }
+  state.counters["tags"] = static_cast<double>(detections.size());
+  state.counters["failed"] = static_cast<double>(failed);
+}
+
 void BM_FullFrame_Rendered1280x960(benchmark::State& state) {
   const auto& frames = renderedSequence();
-  AprilTagDetector detector(paramsFor(state));
+  AprilTagParams params = paramsFor(state);
+  params.refine_corners = state.range(1) != 0;
+  AprilTagDetector detector(params);
   std::size_t i = 0, tags = 0;
   for (auto _ : state) {
     auto d = detector.detect(frames[i++ % frames.size()].view());
@@ -90,7 +119,13 @@ void BM_Tracked_Real(benchmark::State& state) {
   state.counters["full_frame_fraction"] = static_cast<double>(full) / state.iterations();
 }
 
-BENCHMARK(BM_FullFrame_Rendered1280x960)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+// Args: decimate, refine_corners.
+BENCHMARK(BM_FullFrame_Rendered1280x960)
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Tracked_Rendered1280x960)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 // Args: decimate, image (0: ViSP AprilTag.png 640x480, 12 tags; 1: Swarmathon 799x533 JPEG).
 BENCHMARK(BM_FullFrame_Real)
@@ -99,6 +134,12 @@ BENCHMARK(BM_FullFrame_Real)
     ->Args({1, 1})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Tracked_Real)->Args({1, 0})->Args({2, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+// Args: image (0: rendered cam0 frame, 1: ViSP photo), lens maps (0: image pixels, 1: cam0's).
+BENCHMARK(BM_RefineCorners_PerTag)
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace samfov

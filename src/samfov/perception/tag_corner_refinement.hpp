@@ -31,9 +31,9 @@ namespace samfov {
 struct CameraModel;
 
 struct CornerRefinementOptions {
-  int iterations = 3;              // resample-refit rounds from the current corners
+  int iterations = 2;              // resample-refit rounds from the current corners
   double sample_step_px = 0.25;    // along the profile across an edge
-  double edge_spacing_px = 0.5;    // between profiles along an edge
+  double edge_spacing_px = 1.0;    // between profiles along an edge
   double max_half_width_px = 3.0;  // R: the profile spans +-R px, R = min(this, 0.45 bit)
   double min_half_width_px = 1.0;
   double max_corner_shift_px = 2.0;  // larger moves from the input corners are rejected

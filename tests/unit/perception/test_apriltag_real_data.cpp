@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "samfov/core/rotation.hpp"
+#include "samfov/model/scene.hpp"
 #include "samfov/perception/apriltag_detector.hpp"
 #include "samfov/perception/image_io.hpp"
 #include "samfov/perception/tag_pose.hpp"
@@ -236,6 +237,7 @@ TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
     EXPECT_EQ(detections.size(), 5u);
     int checked = 0;
     double sum_t = 0.0, sum_r = 0.0, sum_t_lib = 0.0, sum_r_lib = 0.0;
+    Eigen::Vector2d mean_offset = Eigen::Vector2d::Zero();
     for (const TagDetection& d : detections) {
       ASSERT_GE(d.id, 0);
       ASSERT_LE(d.id, 4);
@@ -255,6 +257,15 @@ TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
       const double unflipped_rms = tagReprojectionRms(cam, d.corners, size, T_C_visp_true);
       EXPECT_LT(true_rms, 1.5) << d.id;
       EXPECT_GT(unflipped_rms, 5.0) << d.id;
+      // Mean offset of the detected corners from the true projection (a convention check).
+      Eigen::Vector2d offset = Eigen::Vector2d::Zero();
+      const auto true_corners = tagCornersInTag(size);
+      for (int k = 0; k < 4; ++k) {
+        Eigen::Vector2d uv;
+        EXPECT_TRUE(project(cam, T_C_tag_true * true_corners[k], &uv));
+        offset += (d.corners[k] - uv) / 4.0;
+      }
+      mean_offset += offset / 5.0;
       const TagPose pose = estimateTagPoseIppe(cam, d.corners, size);
       ASSERT_TRUE(pose.valid);
       const double t_err = (pose.T_C_tag.translation() - T_C_tag_true.translation()).norm();
@@ -265,9 +276,11 @@ TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
       std::printf(
           "[visp-benchmark] refine_corners %s id %d range %.3f m: IPPE %.2f mm %.3f deg (rms %.3f "
           "px), "
-          "estimate_tag_pose %.2f mm %.3f deg; true-pose corner rms %.3f px\n",
+          "estimate_tag_pose %.2f mm %.3f deg; true-pose corner rms %.3f px, mean offset (%.3f, "
+          "%.3f) px\n",
           refine_corners ? "on " : "off", d.id, T_C_tag_true.translation().norm(), 1e3 * t_err,
-          r_err * 180 / M_PI, pose.reprojection_rms_px, 1e3 * t_lib, r_lib * 180 / M_PI, true_rms);
+          r_err * 180 / M_PI, pose.reprojection_rms_px, 1e3 * t_lib, r_lib * 180 / M_PI, true_rms,
+          offset.x(), offset.y());
       // Published figures for estimate_tag_pose: 1.5..20.8 mm, 0.11..0.33 deg at 1.6..3.0 m.
       EXPECT_LT(t_err, 0.03) << d.id;
       EXPECT_LT(r_err, 1.0 * M_PI / 180.0) << d.id;
@@ -280,10 +293,10 @@ TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
     EXPECT_EQ(checked, 5);
     std::printf(
         "[visp-benchmark] refine_corners %s: mean IPPE %.2f mm %.3f deg, estimate_tag_pose %.2f mm "
-        "%.3f deg\n",
+        "%.3f deg; corners minus true projection, mean (%.3f, %.3f) px\n",
         refine_corners ? "on " : "off", 1e3 * sum_t / std::max(1, checked),
         sum_r / std::max(1, checked) * 180 / M_PI, 1e3 * sum_t_lib / std::max(1, checked),
-        sum_r_lib / std::max(1, checked) * 180 / M_PI);
+        sum_r_lib / std::max(1, checked) * 180 / M_PI, mean_offset.x(), mean_offset.y());
   }
 }
 

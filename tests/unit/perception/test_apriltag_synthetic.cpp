@@ -4,6 +4,7 @@
 
 #include "samfov/core/rotation.hpp"
 #include "samfov/perception/apriltag_detector.hpp"
+#include "samfov/perception/tag_corner_refinement.hpp"
 #include "samfov/perception/tag_pose.hpp"
 #include "synthetic_tag.hpp"
 
@@ -102,6 +103,36 @@ TEST(AprilTagSynthetic, HomographyMapsTagCornersToTheCorners) {
       EXPECT_LT(((d.H * Eigen::Vector3d::UnitZ()).hnormalized() - d.center).norm(), 1e-6);
     }
   }
+}
+
+TEST(AprilTagSynthetic, CornerRefinementConvergesFromOffsetStartsAndRejectsBlankImages) {
+  const CameraModel cam = camera();
+  const Case c = cases()[1];
+  GrayImage image = test::uniformImage(cam.width, cam.height, 128);
+  test::rasteriseTag(cam, c.T_C_tag, test::tag36h11Texture(c.id), 0.08, &image);
+  const auto truth = test::trueCorners(cam, c.T_C_tag, 0.08);
+  // Starts up to 0.8 px off every corner (more than libapriltag's decimated quads are) converge
+  // to the true corners.
+  for (const Eigen::Vector2d& shift : {Eigen::Vector2d(0.8, 0.0), Eigen::Vector2d(-0.5, 0.6)}) {
+    std::array<Eigen::Vector2d, 4> corners = truth;
+    for (int k = 0; k < 4; ++k) corners[k] += (k % 2 == 0 ? 1.0 : -1.0) * shift;
+    const CornerRefinementResult r = refineQuadCorners(image.view(), &corners);
+    ASSERT_TRUE(r.ok);
+    EXPECT_GT(r.edge_points, 100);
+    for (int k = 0; k < 4; ++k) EXPECT_LT((corners[k] - truth[k]).norm(), 0.02) << k;
+  }
+  // No edges: the refinement fails and leaves the corners alone.
+  const GrayImage blank = test::uniformImage(cam.width, cam.height, 128);
+  std::array<Eigen::Vector2d, 4> corners = truth;
+  EXPECT_FALSE(refineQuadCorners(blank.view(), &corners).ok);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(corners[k], truth[k]);
+  // A quad partly outside the image is refined from the edge samples that are inside, or fails;
+  // it never moves a corner by more than max_corner_shift_px.
+  std::array<Eigen::Vector2d, 4> outside = truth;
+  for (auto& p : outside) p += Eigen::Vector2d(-truth[0].x() - 10.0, 0.0);
+  const std::array<Eigen::Vector2d, 4> before = outside;
+  refineQuadCorners(image.view(), &outside);
+  for (int k = 0; k < 4; ++k) EXPECT_LE((outside[k] - before[k]).norm(), 2.0 + 1e-9);
 }
 
 TEST(AprilTagSynthetic, IppePoseRecoversTruePose) {
