@@ -3,6 +3,7 @@
 /// Helpers shared by the controllers (not part of the public API): finiteness checks, the
 /// priority saturation and the safe command. Allocation-free, never throw.
 
+#include "samfov/control/controller_gains.hpp"
 #include "samfov/control/robot_interface.hpp"
 #include "samfov/control/task_references.hpp"
 #include "samfov/model/robot_data.hpp"
@@ -22,6 +23,21 @@ bool priorityScales(const VectorN& fixed, const VectorN* tau_task, int count, co
 inline bool priorityScales(const VectorN& fixed, const VectorN (&tau_task)[3],
                            const VectorN& limits, int first_row, double (&scales)[3]) {
   return priorityScales(fixed, tau_task, 3, limits, first_row, scales);
+}
+
+/// The admittance (21), M_adm qdd_b,des + D_adm qd_b = tau_b, returning qdd_b,des. The damping
+/// acts on the MEASURED base rate qd_b, not on the admittance state qd_b,des: the decoupling
+/// evaluates the modified dynamics (22) at the measured qd, so its base row predicts exactly
+/// this acceleration, and the arm's null-space motion (the arm rows of Jbar_2^T F_c2 and the
+/// mu coupling) is computed for it. With D_adm on qd_b,des the two differ by
+/// D_adm (qd_b,des - qd_b) / M_adm whenever the inner velocity loop lags (a first-order lag
+/// of time constant T makes qd_b,des - qd_b ~ T qdd_b,des), and the tool tip sees the mismatch:
+/// on the 0.15 m off-axis mount with SimParams' 200 Nms/rad loop this made the hierarchy worse
+/// than the naive baseline (4.95e-5 m vs 2.89e-5 m); with the damping on qd_b it is 1.8e-6 m.
+/// The admittance state then follows M_adm s^2 T + M_adm s + D_adm (stable for any T >= 0).
+inline double admittanceAcceleration(const AdmittanceGains& gains, double tau_b,
+                                     double measured_rate) {
+  return (tau_b - gains.damping * measured_rate) / gains.inertia;
 }
 
 /// Clips joint by joint to [-limits, limits]; returns true if any joint was clipped.

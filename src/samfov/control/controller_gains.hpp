@@ -41,7 +41,8 @@ struct ElbowTaskGains {
   double limit_stiffness = 50.0;                  // Nm/rad
 };
 
-/// Velocity-controlled base: the admittance (21) M_adm qdd_b,des + D_adm qd_b,des = tau_b.
+/// Velocity-controlled base: the admittance (21) M_adm qdd_b,des + D_adm qd_b = tau_b, damping on
+/// the measured rate qd_b (why: control_internal::admittanceAcceleration).
 struct AdmittanceGains {
   double inertia = 7.2;   // M_adm, kg m^2 (paper)
   double damping = 64.0;  // D_adm, kg m^2/s (paper)

@@ -298,13 +298,18 @@ ControlStatus HierarchicalController::step(const RobotState& state,
   if (velocity_base) w.tau_gravity[0] = 0.0;
   last_gravity_ = w.data.g;
 
-  // ---- Velocity base: admittance (21), anti-windup and tau_comp on the arm rows (22).
+  // ---- Velocity base: admittance (21), anti-windup and tau_comp on the arm rows (22). Both
+  // use the measured base rate, the velocity at which (22) and the decoupling are evaluated
+  // (see control_internal::admittanceAcceleration): tau_comp cancels the true arm-row coupling
+  // M_mb qdd_b,des + C_mb qd_b, so the arm rows follow M_m qdd_m + C_m qd_m = tau_m exactly when
+  // the base accelerates at qdd_b,des.
   const AdmittanceGains& adm = gains_.admittance;
+  const double measured_rate = qd[0];
   const auto baseAccel = [&](double tau_b) {
-    return (tau_b - adm.damping * base_rate_des_) / adm.inertia;
+    return control_internal::admittanceAcceleration(adm, tau_b, measured_rate);
   };
   const auto compensation = [&](double accel_des) {
-    VectorN comp = w.data.M.col(0) * accel_des + w.data.C.col(0) * base_rate_des_;
+    VectorN comp = w.data.M.col(0) * accel_des + w.data.C.col(0) * measured_rate;
     comp[0] = 0.0;
     return comp;
   };

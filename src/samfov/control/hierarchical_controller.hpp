@@ -61,7 +61,7 @@ struct HierarchicalWorkspace {
   VectorN tau_gravity = VectorN::Zero();  // g (arm rows only in admittance mode)
   VectorN tau_task[3];                    // Jbar_i^T (F_ci + sum_{j != i} mu_ij nu_j), unscaled
   VectorN tau_mu = VectorN::Zero();       // (14), for logs
-  VectorN tau_comp = VectorN::Zero();     // admittance mode: M_mb qdd_b,des + C_mb qd_b,des
+  VectorN tau_comp = VectorN::Zero();     // admittance mode: M_mb qdd_b,des + C_mb qd_b (measured)
   VectorN tau = VectorN::Zero();          // final command torque (after saturation)
   /// Scale factors applied to the task torques by the priority saturation (1 = untouched).
   double task_scale[3] = {1.0, 1.0, 1.0};

@@ -91,7 +91,8 @@ ControlStatus NaiveController::step(const RobotState& state, const TaskReference
     const double tau_b = std::clamp(tau[0], -effort_limits_[0], effort_limits_[0]);
     tau[0] = tau_b;
     const AdmittanceGains& adm = gains_.admittance;
-    base_rate_des_ += period_s_ * (tau_b - adm.damping * base_rate_des_) / adm.inertia;
+    // The same admittance (21) as the hierarchical controller (damping on the measured rate).
+    base_rate_des_ += period_s_ * control_internal::admittanceAcceleration(adm, tau_b, qd[0]);
     const double rate_limit = model_.bodies[0].limits.velocity;
     if (rate_limit > 0.0) base_rate_des_ = std::clamp(base_rate_des_, -rate_limit, rate_limit);
   }

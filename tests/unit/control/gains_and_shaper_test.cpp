@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "control_test_util.hpp"
 #include "samfov/control/controller_gains_io.hpp"
@@ -112,11 +116,34 @@ TEST(Shaper, RetargetingMidFlightIsContinuous) {
   EXPECT_DOUBLE_EQ(shaper.current().position, -0.3);
 }
 
+// SAM with the arm hung ON the yaw axis (0.15 m below the platform), whatever mount the default
+// URDF has: there the yaw and A1 axes are collinear and "A1 turns back by the yaw" is exact.
+const RobotModel& coaxialMountModel() {
+  static const RobotModel model = [] {
+    std::ifstream file(defaultUrdfPath());
+    std::stringstream text;
+    text << file.rdbuf();
+    std::string xml = text.str();
+    const std::string key = "<origin xyz=\"";
+    const std::size_t joint = xml.find("<joint name=\"lwr_mount\"");
+    const std::size_t origin = joint == std::string::npos ? joint : xml.find(key, joint);
+    if (origin == std::string::npos) throw std::runtime_error("lwr_mount origin not found");
+    const std::size_t begin = origin + key.size();
+    xml.replace(begin, xml.find('"', begin) - begin, "0 0 -0.15");
+    return loadUrdfString(xml, "sam_coaxial_mount.urdf");
+  }();
+  return model;
+}
+
 TEST(YawClamp, A1TurnsBackByTheYawAndTargetsKeepTheMargin) {
-  const RobotModel& model = samModel();
+  const RobotModel& model = coaxialMountModel();
+  ASSERT_LT(model.bodies[1].T_parent_joint.translation().head<2>().norm(), 1e-12)
+      << "the yaw and A1 axes must be collinear";
   RobotData data;
   // Independent check of the follow relation: turning the base by d and A1 by the generator's
-  // sign keeps the tool tip still (the yaw and A1 axes are collinear).
+  // sign keeps the tool tip still (the yaw and A1 axes are collinear). On an off-axis mount the
+  // relation is only approximate (the default URDF: A1 turned 34.6 deg for a 49.8 deg yaw in the
+  // offset-mount Fig. 4 run), and the clamp is then conservative there.
   const VectorN q = bentConfiguration();
   forwardKinematics(model, data, q);
   const Eigen::Isometry3d T0 = framePose(model, data, model.ee_frame);

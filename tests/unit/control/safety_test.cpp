@@ -15,84 +15,8 @@
 #include "samfov/control/naive_controller.hpp"
 #include "samfov/control/setpoint_shaper.hpp"
 
-// ---- Counting allocators. operator new is replaced (as the model's allocation test does), and
-// malloc itself is interposed through glibc's __libc_* entry points, because Eigen's
-// dynamic-size storage calls malloc directly and would bypass a counting operator new.
-// AddressSanitizer owns malloc itself, so under -DSAMFOV_SANITIZE=ON only operator new is counted.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kCountsMalloc = false;
-#else
-constexpr bool kCountsMalloc = true;
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-void __libc_free(void* p);
-}
-#endif
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_new_calls{0};
-std::atomic<long> g_malloc_calls{0};
-
-[[maybe_unused]] inline void countMalloc() {
-  if (g_counting.load(std::memory_order_relaxed)) g_malloc_calls.fetch_add(1);
-}
-
-void* countedNew(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_new_calls.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-#if !defined(__SANITIZE_ADDRESS__)
-extern "C" {
-void* malloc(std::size_t size) {
-  countMalloc();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  countMalloc();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) {
-  countMalloc();
-  return __libc_realloc(p, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) {
-  countMalloc();
-  return __libc_memalign(alignment, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  countMalloc();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  countMalloc();
-  *out = __libc_memalign(alignment, size);
-  return *out ? 0 : 12;  // ENOMEM
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
-
-void* operator new(std::size_t size) { return countedNew(size); }
-void* operator new[](std::size_t size) { return countedNew(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_new_calls.fetch_add(1);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_new_calls.fetch_add(1);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Counting operator new and malloc (malloc not under ASan); this is the binary's one includer.
+#include "common/counting_allocator.hpp"
 
 namespace samfov {
 namespace {
@@ -264,19 +188,22 @@ TEST(Admittance, RateReferenceFollowsEquation21WithAntiWindup) {
   const VectorN q = bentConfiguration();
   TaskReferences refs = holdCurrentReferences(model, data, q);
   refs.yaw_d = q[0] + 10.0 * kDeg;  // a yaw error gives a base torque
-  RobotState state = stateAt(q, VectorN::Zero());
+  VectorN qd = VectorN::Zero();
+  qd[0] = 0.02;  // the measured rate; the admittance state drifts away from it below
+  RobotState state = stateAt(q, qd);
   controller.reset(state);
   RobotCommand command;
   double rate = controller.admittanceRate();
   for (int k = 0; k < 200; ++k) {
     ASSERT_EQ(controller.step(state, refs, command), ControlStatus::kOk);
     const HierarchicalWorkspace& w = controller.workspace();
-    // (21): M_adm qdd_b,des + D_adm qd_b,des = tau_b, integrated with the period.
-    const double accel = (w.tau_base - gains.admittance.damping * rate) / gains.admittance.inertia;
+    // (21): M_adm qdd_b,des + D_adm qd_b = tau_b with the measured rate qd_b, integrated with
+    // the period into qd_b,des.
+    const double accel = (w.tau_base - gains.admittance.damping * qd[0]) / gains.admittance.inertia;
     EXPECT_NEAR(w.base_accel_des, accel, 1e-12);
     EXPECT_NEAR(command.base_yaw_rate_ref, rate + 1e-3 * accel, 1e-12);
-    // tau_comp cancels M_mb qdd_b,des + C_mb qd_b,des on the arm rows only.
-    VectorN comp = w.data.M.col(0) * accel + w.data.C.col(0) * rate;
+    // tau_comp cancels M_mb qdd_b,des + C_mb qd_b on the arm rows only.
+    VectorN comp = w.data.M.col(0) * accel + w.data.C.col(0) * qd[0];
     comp[0] = 0.0;
     EXPECT_LT((w.tau_comp - comp).norm(), 1e-12);
     rate = command.base_yaw_rate_ref;
@@ -291,16 +218,8 @@ TEST(Admittance, RateReferenceFollowsEquation21WithAntiWindup) {
   EXPECT_NEAR(command.base_yaw_rate_ref, 0.01 + 1e-3 * accel, 1e-12);
 }
 
-// Counts operator-new and malloc calls while `fn` runs.
-template <typename Fn>
-std::pair<long, long> allocationsDuring(Fn&& fn) {
-  g_new_calls = 0;
-  g_malloc_calls = 0;
-  g_counting = true;
-  fn();
-  g_counting = false;
-  return {g_new_calls.load(), g_malloc_calls.load()};
-}
+using test::allocationsDuring;
+using test::kCountsMalloc;
 
 TEST(Allocation, TheCountersSeeAllocations) {
   const auto counts = allocationsDuring([] {
@@ -309,9 +228,9 @@ TEST(Allocation, TheCountersSeeAllocations) {
     const Eigen::MatrixXd dynamic = Eigen::MatrixXd::Random(8, 8);  // Eigen: malloc, not new
     EXPECT_GT(dynamic.norm(), 0.0);
   });
-  EXPECT_GE(counts.first, 2);
+  EXPECT_GE(counts.new_calls, 2);
   if (kCountsMalloc) {
-    EXPECT_GE(counts.second, 3);
+    EXPECT_GE(counts.malloc_calls, 3);
   }
 }
 
@@ -350,8 +269,8 @@ TEST(Allocation, StepFunctionsDoNotAllocate) {
       statuses += static_cast<int>(clipped.step(good, refs, command));
     }
   });
-  EXPECT_EQ(counts.first, 0) << "operator new calls";
-  EXPECT_EQ(counts.second, 0) << "malloc calls";
+  EXPECT_EQ(counts.new_calls, 0) << "operator new calls";
+  EXPECT_EQ(counts.malloc_calls, 0) << "malloc calls";
   EXPECT_GT(statuses, 0);
 }
 
