@@ -5,6 +5,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLink.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -115,6 +116,9 @@ struct BulletSimulator::Impl {
   std::unique_ptr<btMultiBodyDynamicsWorld> world;
   std::unique_ptr<btMultiBody> body;
   std::vector<std::unique_ptr<btMultiBodyJointMotor>> friction_motors;
+  // Position-limit constraints and the joint each one holds.
+  std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limit_constraints;
+  std::vector<int> limit_joints;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btCollisionObject>> static_objects;
@@ -122,6 +126,7 @@ struct BulletSimulator::Impl {
   VectorN coulomb = VectorN::Zero();
   VectorN viscous = VectorN::Zero();
   VectorN effort = VectorN::Zero();
+  VectorN velocity_limit = VectorN::Zero();
 
   // State
   VectorN q = VectorN::Zero();
@@ -130,6 +135,9 @@ struct BulletSimulator::Impl {
   RobotCommand command;
   VectorN applied = VectorN::Zero();
   bool base_saturated = false;
+  unsigned limit_active_mask = 0;
+  unsigned velocity_exceeded_mask = 0;
+  long velocity_exceeded_count = 0;
   long nonfinite_commands = 0;
   bool healthy = true;
 
@@ -147,6 +155,9 @@ struct BulletSimulator::Impl {
       viscous[i] = params.viscous_friction_Nms[i] + std::max(0.0, model.bodies[i].damping);
       effort[i] = model.bodies[i].limits.effort > 0.0 ? model.bodies[i].limits.effort
                                                       : std::numeric_limits<double>::infinity();
+      velocity_limit[i] = model.bodies[i].limits.velocity > 0.0
+                              ? model.bodies[i].limits.velocity
+                              : std::numeric_limits<double>::infinity();
     }
     build();
   }
@@ -154,6 +165,7 @@ struct BulletSimulator::Impl {
   ~Impl() {
     if (world) {
       for (auto& motor : friction_motors) world->removeMultiBodyConstraint(motor.get());
+      for (auto& limit : limit_constraints) world->removeMultiBodyConstraint(limit.get());
       for (auto& collider : colliders) world->removeCollisionObject(collider.get());
       for (auto& object : static_objects) world->removeCollisionObject(object.get());
       if (body) world->removeMultiBody(body.get());
@@ -220,6 +232,19 @@ struct BulletSimulator::Impl {
       auto motor = std::make_unique<btMultiBodyJointMotor>(body.get(), i, 0.0, coulomb[i] * h);
       world->addMultiBodyConstraint(motor.get());
       friction_motors.push_back(std::move(motor));
+    }
+    if (params.joint_position_limits) {
+      for (int i = 0; i < kDof; ++i) {
+        const JointLimits& lim = model.bodies[i].limits;
+        if (!std::isfinite(lim.lower) || !std::isfinite(lim.upper) || !(lim.lower < lim.upper)) {
+          continue;
+        }
+        auto limit =
+            std::make_unique<btMultiBodyJointLimitConstraint>(body.get(), i, lim.lower, lim.upper);
+        world->addMultiBodyConstraint(limit.get());
+        limit_constraints.push_back(std::move(limit));
+        limit_joints.push_back(i);
+      }
     }
   }
 
@@ -379,6 +404,20 @@ struct BulletSimulator::Impl {
     for (int i = 0; i < kDof; ++i) body->addJointTorque(i, tau[i]);
     world->stepSimulation(h, 0, h);  // maxSubSteps = 0: exactly one internal step of h
     readState();
+    for (std::size_t k = 0; k < limit_constraints.size(); ++k) {
+      btMultiBodyJointLimitConstraint& limit = *limit_constraints[k];  // Bullet: non-const getter
+      if (limit.getAppliedImpulse(0) != 0.0 || limit.getAppliedImpulse(1) != 0.0) {
+        limit_active_mask |= 1u << limit_joints[k];
+      }
+    }
+  }
+
+  void checkVelocityLimits() {
+    velocity_exceeded_mask = 0;
+    for (int i = 0; i < kDof; ++i) {
+      if (std::abs(qd[i]) > velocity_limit[i]) velocity_exceeded_mask |= 1u << i;
+    }
+    if (velocity_exceeded_mask != 0) ++velocity_exceeded_count;
   }
 };
 
@@ -420,8 +459,10 @@ void BulletSimulator::advance() {
   Impl& s = *impl_;
   if (!s.healthy) return;
   s.base_saturated = false;
+  s.limit_active_mask = 0;
   for (int k = 0; k < s.params.substeps; ++k) s.substep();
   ++s.step_count;
+  s.checkVelocityLimits();
   if (!s.q.allFinite() || !s.qd.allFinite()) s.healthy = false;
   s.drawNoise();
 }
@@ -433,6 +474,9 @@ void BulletSimulator::reset(const VectorN& q0, const VectorN& qd0) {
   s.command = RobotCommand();
   s.applied.setZero();
   s.base_saturated = false;
+  s.limit_active_mask = 0;
+  s.velocity_exceeded_mask = 0;
+  s.velocity_exceeded_count = 0;
   s.healthy = q0.allFinite() && qd0.allFinite();
   s.rng.seed(s.params.noise_seed);
   s.normal.reset();
@@ -466,6 +510,11 @@ double BulletSimulator::time() const {
 }
 const VectorN& BulletSimulator::appliedTorque() const { return impl_->applied; }
 bool BulletSimulator::baseRateSaturated() const { return impl_->base_saturated; }
+unsigned BulletSimulator::positionLimitActiveMask() const { return impl_->limit_active_mask; }
+unsigned BulletSimulator::velocityLimitExceededMask() const {
+  return impl_->velocity_exceeded_mask;
+}
+long BulletSimulator::velocityLimitExceededCount() const { return impl_->velocity_exceeded_count; }
 long BulletSimulator::nonfiniteCommandCount() const { return impl_->nonfinite_commands; }
 bool BulletSimulator::healthy() const { return impl_->healthy; }
 const RobotModel& BulletSimulator::truthModel() const { return impl_->model; }

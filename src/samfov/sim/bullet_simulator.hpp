@@ -54,6 +54,15 @@ struct SimParams {
   /// Commanded torques are clipped to the model's effort limits (the actuators' capability).
   bool clip_to_effort_limits = true;
 
+  /// Joint position limits from the model's (URDF) [lower, upper], for every joint whose range is
+  /// finite and non-empty: one btMultiBodyJointLimitConstraint per joint, a unilateral velocity
+  /// constraint solved with the other constraints (PGS) in every physics substep (h = dt_s /
+  /// substeps, 0.25 ms by default). It acts only when the joint would cross its limit within the
+  /// substep, so away from the limits the dynamics are untouched (energy and peer tests); at a
+  /// limit the joint stops there (tests/unit/sim/joint_limit_test.cpp: a joint driven into its
+  /// limit with 20-38 Nm rests within 1e-6 rad of it).
+  bool joint_position_limits = true;
+
   /// Truth joint friction, added to the URDF's <dynamics friction/damping> of the truth model.
   VectorN coulomb_friction_Nm = VectorN::Zero();
   VectorN viscous_friction_Nms = VectorN::Zero();
@@ -107,6 +116,15 @@ class BulletSimulator final : public RobotInterface {
   const VectorN& appliedTorque() const;
   /// The base loop hit its torque limit in the last period (BaseMode::kVelocity).
   bool baseRateSaturated() const;
+  /// Bit i set: joint i's position-limit constraint pushed (a non-zero impulse) in some substep
+  /// of the last period (SimParams::joint_position_limits).
+  unsigned positionLimitActiveMask() const;
+  /// Bit i set: |qd_i| exceeded the model's velocity limit at the end of the last period. The
+  /// simulator does not enforce velocity limits (the actuators' torque limits bound them); it
+  /// flags and counts the violations.
+  unsigned velocityLimitExceededMask() const;
+  /// Control periods since reset() that ended with any joint over its velocity limit.
+  long velocityLimitExceededCount() const;
   /// Number of command entries that were non-finite (replaced by 0) since construction.
   long nonfiniteCommandCount() const;
   /// False once the physics state became non-finite; advance() then does nothing.

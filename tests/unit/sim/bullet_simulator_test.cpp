@@ -92,6 +92,9 @@ EnergyDrift freeSwingDrift(int substeps, double duration_s) {
   const RobotModel& model = samModel();
   SimParams params;
   params.substeps = substeps;
+  // The integrator's drift only: the swing reaches A6's limit at 2.9 s, and a limit stop is
+  // inelastic (joint_limit_test.cpp checks that the limits change nothing before it).
+  params.joint_position_limits = false;
   BulletSimulator sim(model, params);
   // A mild swing: the arm released 0.1-0.3 rad from hanging straight, the base turning slowly.
   VectorN q0, qd0;
