@@ -1,6 +1,6 @@
 // The model algorithms are real-time code: they must not allocate (DESIGN.md, Conventions). This
-// binary replaces the global operator new/delete with counting versions and runs every algorithm
-// inside a counting window.
+// binary replaces the global operator new/delete and malloc with counting versions
+// (tests/common/counting_allocator.hpp) and runs every algorithm inside a counting window.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,57 +8,43 @@
 #include <cstdlib>
 #include <new>
 #include <random>
+#include <utility>
 
 #include "samfov/model/dynamics.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "unit/model/model_test_util.hpp"
 
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void* countedAlloc(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) { return countedAlloc(size); }
-void* operator new[](std::size_t size) { return countedAlloc(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  return std::malloc(size == 0 ? 1 : size);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+// Counting operator new and malloc (malloc not under ASan); this is the binary's one includer.
+#include "common/counting_allocator.hpp"
 
 namespace samfov {
 namespace {
 
-/// Counts the allocations made while `fn` runs.
+// Every window must see neither operator new nor malloc (Eigen's dynamic storage uses malloc).
 template <typename Fn>
 long allocationsDuring(Fn&& fn) {
-  g_allocations = 0;
-  g_counting = true;
-  fn();
-  g_counting = false;
-  return g_allocations.load();
+  return test::allocationsDuring(std::forward<Fn>(fn)).total();
 }
 
 TEST(AllocationTest, TheCounterSeesAnAllocation) {
   // Guards the test itself: a heap allocation inside the window is counted.
-  const long n = allocationsDuring([] {
+  const test::AllocationCounts n = test::allocationsDuring([] {
     int* volatile p = new int(3);
     delete p;
   });
-  EXPECT_EQ(n, 1);
+  EXPECT_EQ(n.new_calls, 1);
+  if (test::kCountsMalloc) {
+    EXPECT_EQ(n.malloc_calls, 1);  // operator new goes through malloc
+  }
+  // Eigen's dynamic storage calls malloc directly, past operator new.
+  const test::AllocationCounts m = test::allocationsDuring([] {
+    const Eigen::MatrixXd dynamic = Eigen::MatrixXd::Identity(8, 8);
+    EXPECT_GT(dynamic.norm(), 0.0);
+  });
+  EXPECT_EQ(m.new_calls, 0);
+  if (test::kCountsMalloc) {
+    EXPECT_GE(m.malloc_calls, 1);
+  }
 }
 
 TEST(AllocationTest, ModelAlgorithmsDoNotAllocate) {
