@@ -55,12 +55,13 @@ struct SimParams {
   bool clip_to_effort_limits = true;
 
   /// Joint position limits from the model's (URDF) [lower, upper], for every joint whose range is
-  /// finite and non-empty: one btMultiBodyJointLimitConstraint per joint, a unilateral velocity
-  /// constraint solved with the other constraints (PGS) in every physics substep (h = dt_s /
-  /// substeps, 0.25 ms by default). It acts only when the joint would cross its limit within the
-  /// substep, so away from the limits the dynamics are untouched (energy and peer tests); at a
-  /// limit the joint stops there (tests/unit/sim/joint_limit_test.cpp: a joint driven into its
-  /// limit with 20-38 Nm rests within 1e-6 rad of it).
+  /// finite and non-empty (the base yaw's +-pi included): one btMultiBodyJointLimitConstraint per
+  /// joint, a unilateral velocity constraint solved with the other constraints (PGS, 50
+  /// iterations) in every physics substep (h = dt_s / substeps, 0.25 ms by default). It acts only
+  /// when the joint would cross its limit within the substep, so away from the limits the motion
+  /// is bit-identical to the unlimited one; a stop is inelastic (restitution 0). Measured
+  /// (tests/unit/sim/joint_limit_test.cpp): A2 driven into its limit by 20 Nm arrives at 1.6 rad/s,
+  /// overshoots by at most 3.4e-4 rad and then rests on the limit within 1e-15 rad.
   bool joint_position_limits = true;
 
   /// Truth joint friction, added to the URDF's <dynamics friction/damping> of the truth model.
