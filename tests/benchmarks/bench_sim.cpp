@@ -17,8 +17,10 @@ const samfov::RobotModel& samModel() {
   return model;
 }
 
-void BM_SimTenSeconds(benchmark::State& state, samfov::BaseMode mode, bool with_scene) {
+void BM_SimTenSeconds(benchmark::State& state, samfov::BaseMode mode, bool with_scene,
+                      bool joint_limits = true) {
   samfov::SimParams params;
+  params.joint_position_limits = joint_limits;
   params.substeps = static_cast<int>(state.range(0));
   params.base_mode = mode;
   samfov::BulletSimulator sim(samModel(), params);
@@ -49,6 +51,10 @@ BENCHMARK_CAPTURE(BM_SimTenSeconds, torque, samfov::BaseMode::kTorque, false)
     ->Arg(1)
     ->Arg(4)
     ->Arg(8)
+    ->Unit(benchmark::kMillisecond);
+// The cost of the joint-limit constraints (8 unilateral rows per substep).
+BENCHMARK_CAPTURE(BM_SimTenSeconds, torque_no_joint_limits, samfov::BaseMode::kTorque, false, false)
+    ->Arg(4)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimTenSeconds, velocity, samfov::BaseMode::kVelocity, false)
     ->Arg(4)
