@@ -35,6 +35,9 @@ inline bool priorityScales(const VectorN& fixed, const VectorN (&tau_task)[3],
 /// on the 0.15 m off-axis mount with SimParams' 200 Nms/rad loop this made the hierarchy worse
 /// than the naive baseline (4.95e-5 m vs 2.89e-5 m); with the damping on qd_b it is 1.8e-6 m.
 /// The admittance state then follows M_adm s^2 T + M_adm s + D_adm (stable for any T >= 0).
+/// Price: a stalled base (qd_b = 0 while tau_b != 0) no longer bounds qd_b,des at tau_b / D_adm;
+/// the inner loop's saturation (anti-windup resets qd_b,des to qd_b) and the base's URDF rate
+/// limit (the clamp in step()) bound it instead.
 inline double admittanceAcceleration(const AdmittanceGains& gains, double tau_b,
                                      double measured_rate) {
   return (tau_b - gains.damping * measured_rate) / gains.inertia;
