@@ -10,12 +10,12 @@
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "samfov/core/error.hpp"
-#include "samfov/model/kinematics.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/apriltag_detector.hpp"
 #include "samfov/perception/box_pose.hpp"
 #include "samfov/perception/camera_io.hpp"
+#include "samfov/perception/camera_mount.hpp"
 #include "samfov/perception/hole_detector.hpp"
 #include "samfov/perception/image_io.hpp"
 #include "samfov/perception/tag_pose.hpp"
@@ -32,6 +32,7 @@ struct DetectOptions {
   double tag_size = 0.0;
   std::string scene;
   std::string q_text;
+  std::string urdf;
   bool degrees = false;
   bool json = false;
 };
@@ -168,19 +169,20 @@ int runDetect(DetectOptions opt) {
                                  opt.params.family + "'");
     }
   }
+  if (!opt.urdf.empty() && opt.q_text.empty()) {
+    throw Error("--urdf", "only used with --q (the camera's pose in the world)");
+  }
   std::optional<Eigen::Isometry3d> T_W_C;
   if (!opt.q_text.empty()) {
     if (!camera) throw Error("--q", "needs --camera CALIB.yaml (its mount frame and extrinsics)");
-    const RobotModel model = loadUrdf(defaultUrdfPath());
+    const RobotModel model = loadUrdf(opt.urdf.empty() ? defaultUrdfPath() : opt.urdf);
     const VectorN q = parseJointVector(opt.q_text, "--q", opt.degrees);
     RobotData data;
-    forwardKinematics(model, data, q);
-    int frame = -1;
-    if (camera->mount_frame == "platform") frame = model.platform_frame;
-    if (camera->mount_frame == "lwr_flange") frame = model.flange_frame;
-    if (frame < 0)
-      throw Error(opt.camera, "mount_frame: expected 'platform' or 'lwr_flange' for --q");
-    T_W_C = framePose(model, data, frame) * camera->T_mount_C;
+    try {
+      T_W_C = cameraPoseInWorld(model, data, q, *camera);
+    } catch (const Error& e) {
+      throw Error(opt.camera, e.what());
+    }
   }
   AprilTagDetector detector(opt.params);
   int failures = 0;
@@ -227,6 +229,7 @@ const Registrar registrar("detect", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--q", opt->q_text,
                   "joint angles (8 values) at the exposure: adds world-frame box and hole");
   sub->add_flag("--deg", opt->degrees, "read --q in degrees");
+  sub->add_option("--urdf", opt->urdf, "robot URDF for --q (default: models/sam.urdf)");
   sub->add_flag("--json", opt->json, "one JSON object per image (JSON lines)");
   return [opt] { return runDetect(*opt); };
 });

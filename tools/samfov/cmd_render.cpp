@@ -11,10 +11,10 @@
 #include "command.hpp"
 #include "samfov/core/error.hpp"
 #include "samfov/core/yaml_util.hpp"
-#include "samfov/model/kinematics.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
+#include "samfov/perception/camera_mount.hpp"
 #include "samfov/render/image_files.hpp"
 #include "samfov/render/scene_renderer.hpp"
 
@@ -95,17 +95,16 @@ int runRender(const RenderCliOptions& opt) {
   const Scene scene = loadScene(opt.scene.empty() ? defaultScenePath() : opt.scene);
   const std::string calib =
       opt.calib.empty() ? modelsDir() + "/../calib/" + opt.camera + ".yaml" : opt.calib;
-  const CameraModel cam = loadCameraCalibration(calib);
+  CameraModel cam = loadCameraCalibration(calib);
   const std::string expected_mount = opt.camera == "cam0" ? "platform" : "lwr_flange";
   if (!cam.mount_frame.empty() && cam.mount_frame != expected_mount) {
     throw Error(calib, "mount_frame is '" + cam.mount_frame + "', but " + opt.camera +
                            " is mounted on '" + expected_mount + "'");
   }
+  cam.mount_frame = expected_mount;  // a file without extrinsics: --camera names the mount
 
   RobotData data;
-  forwardKinematics(model, data, q);
-  const int mount = opt.camera == "cam0" ? model.platform_frame : model.flange_frame;
-  const Eigen::Isometry3d T_W_C = framePose(model, data, mount) * cam.T_mount_C;
+  const Eigen::Isometry3d T_W_C = cameraPoseInWorld(model, data, q, cam);
 
   RenderOptions options = opt.render;
   options.distort = !opt.no_distort;

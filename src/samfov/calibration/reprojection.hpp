@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "samfov/perception/radtan_distortion.hpp"
+
 namespace samfov::calib_detail {
 
 /// Intrinsics block layout: fx fy cx cy k1 k2 p1 p2 k3 (as projectIntrinsicsJacobian).
@@ -15,15 +17,13 @@ inline constexpr int kIntrinsicsSize = 9;
 /// Pose block layout: angle-axis (3) then translation (3); p_out = R p_in + t.
 inline constexpr int kPoseSize = 6;
 
-/// OpenCV's radtan projection (camera_model.hpp) of p_C with intrinsics k.
+/// OpenCV's radtan projection (perception/radtan_distortion.hpp) of p_C with intrinsics k.
 template <typename T>
 void projectRadtan(const T* k, const T* p_C, T* uv) {
   const T x = p_C[0] / p_C[2];
   const T y = p_C[1] / p_C[2];
-  const T r2 = x * x + y * y;
-  const T radial = T(1) + r2 * (k[4] + r2 * (k[5] + r2 * k[8]));
-  const T xd = x * radial + T(2) * k[6] * x * y + k[7] * (r2 + T(2) * x * x);
-  const T yd = y * radial + k[6] * (r2 + T(2) * y * y) + T(2) * k[7] * x * y;
+  T xd, yd;
+  distortRadtan(k + 4, x, y, &xd, &yd);
   uv[0] = k[0] * xd + k[2];
   uv[1] = k[1] * yd + k[3];
 }

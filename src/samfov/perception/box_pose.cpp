@@ -7,6 +7,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include "samfov/perception/radtan_distortion.hpp"
 #include "samfov/perception/tag_pose.hpp"
 
 namespace samfov {
@@ -34,11 +35,8 @@ struct ReprojectionResidual {
     p_C[2] += pose[5];
     if (p_C[2] < T(1e-6)) return false;
     const T x = p_C[0] / p_C[2], y = p_C[1] / p_C[2];
-    const auto& d = cam_.distortion;
-    const T r2 = x * x + y * y;
-    const T radial = T(1.0) + r2 * (T(d[0]) + r2 * (T(d[1]) + r2 * T(d[4])));
-    const T xd = x * radial + T(2.0 * d[2]) * x * y + T(d[3]) * (r2 + T(2.0) * x * x);
-    const T yd = y * radial + T(d[2]) * (r2 + T(2.0) * y * y) + T(2.0 * d[3]) * x * y;
+    T xd, yd;
+    distortRadtan(cam_.distortion.data(), x, y, &xd, &yd);
     residual[0] = T(cam_.fx) * xd + T(cam_.cx) - T(uv_.x());
     residual[1] = T(cam_.fy) * yd + T(cam_.cy) - T(uv_.y());
     return true;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "samfov/perception/radtan_distortion.hpp"
+
 namespace samfov {
 
 Eigen::Matrix3d CameraModel::K() const {
@@ -34,27 +36,17 @@ CameraModel makePinholeCamera(int width, int height, double hfov_rad) {
 }
 
 Eigen::Vector2d distortNormalized(const CameraModel& cam, const Eigen::Vector2d& xy) {
-  const auto& d = cam.distortion;
-  const double x = xy.x(), y = xy.y();
-  const double r2 = x * x + y * y;
-  const double radial = 1.0 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
-  return {x * radial + 2.0 * d[2] * x * y + d[3] * (r2 + 2.0 * x * x),
-          y * radial + d[2] * (r2 + 2.0 * y * y) + 2.0 * d[3] * x * y};
+  Eigen::Vector2d xd;
+  distortRadtan(cam.distortion.data(), xy.x(), xy.y(), &xd.x(), &xd.y());
+  return xd;
 }
 
 Eigen::Matrix2d distortNormalizedJacobian(const CameraModel& cam, const Eigen::Vector2d& xy) {
-  const auto& d = cam.distortion;
-  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4];
-  const double x = xy.x(), y = xy.y();
-  const double r2 = x * x + y * y;
-  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const double dradial_dr2 = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);
-  Eigen::Matrix2d J;
-  J(0, 0) = radial + x * dradial_dr2 * 2.0 * x + 2.0 * p1 * y + 6.0 * p2 * x;
-  J(0, 1) = x * dradial_dr2 * 2.0 * y + 2.0 * p1 * x + 2.0 * p2 * y;
-  J(1, 0) = y * dradial_dr2 * 2.0 * x + 2.0 * p1 * x + 2.0 * p2 * y;
-  J(1, 1) = radial + y * dradial_dr2 * 2.0 * y + 6.0 * p1 * y + 2.0 * p2 * x;
-  return J;
+  double x_d, y_d, J[4];
+  distortRadtan(cam.distortion.data(), xy.x(), xy.y(), &x_d, &y_d, J);
+  Eigen::Matrix2d J_xd_xy;
+  J_xd_xy << J[0], J[1], J[2], J[3];
+  return J_xd_xy;
 }
 
 bool undistortNormalized(const CameraModel& cam, const Eigen::Vector2d& xy_distorted,

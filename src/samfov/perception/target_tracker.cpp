@@ -3,9 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "samfov/core/error.hpp"
 #include "samfov/core/rotation.hpp"
-#include "samfov/model/kinematics.hpp"
+#include "samfov/perception/camera_mount.hpp"
 
 namespace samfov {
 
@@ -40,17 +39,7 @@ const char* toString(FrameResult result) {
 TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras,
                              const TargetTrackerOptions& options)
     : model_(model), cameras_(std::move(cameras)), options_(options) {
-  for (const CameraModel& cam : cameras_) {
-    int frame = -1;
-    if (cam.mount_frame == "platform") frame = model_.platform_frame;
-    if (cam.mount_frame == "lwr_flange") frame = model_.flange_frame;
-    if (frame < 0) {
-      throw Error(
-          "camera '" + cam.name + "'",
-          "mount_frame: expected 'platform' or 'lwr_flange', got '" + cam.mount_frame + "'");
-    }
-    mount_frames_.push_back(frame);
-  }
+  for (const CameraModel& cam : cameras_) cameraMountFrame(model_, cam);  // throws if unknown
 }
 
 void TargetTracker::addJointState(std::int64_t t_ns, const VectorN& q) {
@@ -82,21 +71,25 @@ bool TargetTracker::cameraPoseAt(int camera_index, std::int64_t t_ns, Eigen::Iso
   if (camera_index < 0 || camera_index >= static_cast<int>(cameras_.size())) return false;
   VectorN q;
   if (!jointStateAt(t_ns, &q)) return false;
-  forwardKinematics(model_, data_, q);
-  *T_W_C = framePose(model_, data_, mount_frames_[camera_index]) * cameras_[camera_index].T_mount_C;
+  *T_W_C = cameraPoseInWorld(model_, data_, q, cameras_[camera_index]);
   return true;
 }
 
 FrameResult TargetTracker::fuse(TargetEstimate& target, const Eigen::Isometry3d& T_W_measured,
                                 const Eigen::Matrix3d& R_W, std::int64_t t_ns,
-                                bool orientation_known) {
+                                MeasuredOrientation orientation) {
   const TargetEstimate now = at(target, t_ns);
   const bool fresh = now.status != TargetStatus::kTracking;
+  const Eigen::Vector3d z_estimate = target.T_W.linear().col(2);
+  const Eigen::Vector3d z_measured = T_W_measured.linear().col(2);
   if (!fresh) {
     const double dp = (T_W_measured.translation() - target.T_W.translation()).norm();
-    const double dr = orientation_known
-                          ? rotationAngle(target.T_W.linear().transpose() * T_W_measured.linear())
-                          : 0.0;
+    double dr = 0.0;
+    if (orientation == MeasuredOrientation::kFull) {
+      dr = rotationAngle(target.T_W.linear().transpose() * T_W_measured.linear());
+    } else if (orientation == MeasuredOrientation::kAxis) {
+      dr = std::atan2(z_estimate.cross(z_measured).norm(), z_estimate.dot(z_measured));
+    }
     if (dp > options_.position_gate_m || dr > options_.orientation_gate_rad) {
       ++target.rejected;
       ++target.consecutive_outliers;
@@ -128,12 +121,19 @@ FrameResult TargetTracker::fuse(TargetEstimate& target, const Eigen::Isometry3d&
     const Eigen::Matrix3d K = P * (P + R_W).inverse();
     target.T_W.translation() += K * (T_W_measured.translation() - target.T_W.translation());
     target.position_covariance = (Eigen::Matrix3d::Identity() - K) * P;
-    if (orientation_known) {
-      const double gain = std::clamp(K.trace() / 3.0, 0.0, 1.0);
-      const Eigen::Quaterniond q_est(target.T_W.linear());
+    const double gain = std::clamp(K.trace() / 3.0, 0.0, 1.0);
+    const Eigen::Quaterniond q_est(target.T_W.linear());
+    if (orientation == MeasuredOrientation::kFull) {
       const Eigen::Quaterniond q_meas =
           alignedQuaternion(Eigen::Quaterniond(T_W_measured.linear()), q_est);
       target.T_W.linear() = q_est.slerp(gain, q_meas).normalized().toRotationMatrix();
+    } else if (orientation == MeasuredOrientation::kAxis) {
+      // The same fraction of the smallest rotation that takes the estimated axis to the
+      // measured one: the axis is filtered, the arbitrary x axis stays where it was.
+      const Eigen::Quaterniond to_measured =
+          Eigen::Quaterniond::FromTwoVectors(z_estimate, z_measured);
+      const Eigen::Quaterniond step = Eigen::Quaterniond::Identity().slerp(gain, to_measured);
+      target.T_W.linear() = (step * q_est).normalized().toRotationMatrix();
     }
   }
   target.status = TargetStatus::kTracking;
@@ -158,7 +158,7 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
       R = Eigen::Matrix3d::Identity() * options_.default_measurement_std_m *
           options_.default_measurement_std_m;
     R += Eigen::Matrix3d::Identity() * floor2;
-    box_result = fuse(box_, T_W_O, R, frame.exposure_ns, true);
+    box_result = fuse(box_, T_W_O, R, frame.exposure_ns, MeasuredOrientation::kFull);
   }
   FrameResult hole_result = FrameResult::kNoMeasurement;
   if (frame.hole.found) {
@@ -176,7 +176,10 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
                              ? 4.0 * options_.default_measurement_std_m
                              : options_.default_measurement_std_m;
     const Eigen::Matrix3d R = Eigen::Matrix3d::Identity() * (std_m * std_m + floor2);
-    hole_result = fuse(hole_, T_W_C * T_C_H, R, frame.exposure_ns, false);
+    // An ambiguous axis (direct method, two-fold) is neither gated on nor fused.
+    const MeasuredOrientation axis =
+        frame.hole.axis_ambiguous ? MeasuredOrientation::kNone : MeasuredOrientation::kAxis;
+    hole_result = fuse(hole_, T_W_C * T_C_H, R, frame.exposure_ns, axis);
   }
   return {box_result, hole_result};
 }

@@ -5,8 +5,9 @@
 /// time (frames arrive after the sensor latency, when newer joint states are already buffered),
 /// carries the camera measurement into W through forward kinematics and the camera extrinsics,
 /// gates it against the current estimate (outlier rejection), and fuses it in a per-target
-/// Kalman filter (random-walk position, orientation blended with the same gain). Each target has
-/// a confidence, and is lost after a timeout without an accepted measurement.
+/// Kalman filter (random-walk position; the box orientation, and the hole axis, blended with the
+/// same gain and gated with orientation_gate_rad). Each target has a confidence, and is lost
+/// after a timeout without an accepted measurement.
 
 #include <cstdint>
 #include <deque>
@@ -84,19 +85,22 @@ class TargetTracker {
   /// Fuses a frame; returns what happened to the box and to the hole measurement.
   std::pair<FrameResult, FrameResult> addFrame(const CameraFrame& frame);
 
-  /// Estimates at time `now_ns` (confidence decays, status turns kLost after the timeout).
+  /// Estimates at time `now_ns` (confidence decays, status turns kLost after the timeout). The
+  /// hole's T_W has the hole axis as z; its x axis is arbitrary (kept from the first measurement).
   TargetEstimate box(std::int64_t now_ns) const;
   TargetEstimate hole(std::int64_t now_ns) const;
 
  private:
+  /// What a measurement tells about the target's orientation: nothing, all of it (box), or only
+  /// the direction of its z axis (hole).
+  enum class MeasuredOrientation { kNone, kFull, kAxis };
   FrameResult fuse(TargetEstimate& target, const Eigen::Isometry3d& T_W_measured,
-                   const Eigen::Matrix3d& R_W, std::int64_t t_ns, bool orientation_known);
+                   const Eigen::Matrix3d& R_W, std::int64_t t_ns, MeasuredOrientation orientation);
   TargetEstimate at(const TargetEstimate& target, std::int64_t now_ns) const;
 
   const RobotModel& model_;
   RobotData data_;
   std::vector<CameraModel> cameras_;
-  std::vector<int> mount_frames_;
   TargetTrackerOptions options_;
   std::deque<std::pair<std::int64_t, VectorN>> joints_;
   TargetEstimate box_;

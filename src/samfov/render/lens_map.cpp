@@ -4,25 +4,9 @@
 #include <cmath>
 
 #include "samfov/perception/camera_model.hpp"
+#include "samfov/perception/radtan_distortion.hpp"
 
 namespace samfov::render_detail {
-namespace {
-
-// OpenCV's radtan (perception/camera_model.hpp documents the equations) and its Jacobian.
-void distortRadtan(const double d[5], double x, double y, double* xd, double* yd, double J[4]) {
-  const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4];
-  const double r2 = x * x + y * y;
-  const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const double dradial_dr2 = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2);
-  *xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
-  *yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
-  J[0] = radial + 2.0 * x * x * dradial_dr2 + 2.0 * p1 * y + 6.0 * p2 * x;  // dxd/dx
-  J[1] = 2.0 * x * y * dradial_dr2 + 2.0 * p1 * x + 2.0 * p2 * y;           // dxd/dy
-  J[2] = 2.0 * x * y * dradial_dr2 + 2.0 * p1 * x + 2.0 * p2 * y;           // dyd/dx
-  J[3] = radial + 2.0 * y * y * dradial_dr2 + 6.0 * p1 * y + 2.0 * p2 * x;  // dyd/dy
-}
-
-}  // namespace
 
 bool undistortRadtan(const double d[5], double x_d, double y_d, double* x_out, double* y_out) {
   double x = x_d, y = y_d;
@@ -58,9 +42,7 @@ LensMap buildLensMap(const CameraModel& cam, bool distort, int max_margin) {
   map.width = cam.width;
   map.height = cam.height;
   const double* d = cam.distortion.data();
-  const bool has_distortion =
-      std::any_of(cam.distortion.begin(), cam.distortion.end(), [](double k) { return k != 0.0; });
-  map.identity = !(distort && has_distortion);
+  map.identity = !(distort && cam.hasDistortion());
   if (map.identity) {
     map.canvas_width = cam.width;
     map.canvas_height = cam.height;

@@ -30,5 +30,6 @@ endif()
 find_package(nlohmann_json REQUIRED)
 samfov_add_test(test_perception_cli
   SOURCES test_cli_detect.cpp
+          test_cli_detect_urdf.cpp
   DEPS samfov::perception apriltag::apriltag nlohmann_json::nlohmann_json)
 add_dependencies(test_perception_cli samfov)

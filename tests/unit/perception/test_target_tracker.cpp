@@ -1,13 +1,16 @@
 // World-frame tracker: exposure-time joint interpolation under latency, FK + extrinsics fusion of
-// cam0 and cam1, outlier gating, re-initialisation, confidence and the lost timeout.
+// cam0 and cam1, outlier gating, re-initialisation, confidence and the lost timeout; the hole
+// axis filtered and gated like the box orientation; the camera mount lookup.
 #include <gtest/gtest.h>
 
 #include <random>
 
+#include "samfov/core/error.hpp"
 #include "samfov/core/rotation.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
+#include "samfov/perception/camera_mount.hpp"
 #include "samfov/perception/target_tracker.hpp"
 
 namespace samfov {
@@ -28,10 +31,7 @@ struct Fixture {
     return q;
   }
   Eigen::Isometry3d cameraPose(int index, double t) {
-    forwardKinematics(model, data, q(t));
-    const CameraModel& cam = index == 0 ? cam0 : cam1;
-    const int frame = index == 0 ? model.platform_frame : model.flange_frame;
-    return framePose(model, data, frame) * cam.T_mount_C;
+    return cameraPoseInWorld(model, data, q(t), index == 0 ? cam0 : cam1);
   }
   /// A camera measurement of the true box, with noise, at exposure time t.
   CameraFrame frame(int index, double t, std::mt19937& rng, double noise_m = 0.0005) {
@@ -80,7 +80,9 @@ TEST(TargetTracker, InterpolatesJointStatesAtTheExposureTimeUnderLatency) {
   const double rot_err = rotationAngle(box.T_W.linear().transpose() * fx.scene.T_W_O.linear());
   EXPECT_LT(err, 0.0005);
   EXPECT_LT(rot_err, 0.1 * M_PI / 180);
-  EXPECT_GT(worst_late, 0.005);  // 33 ms at 20 deg/s: the stamp matters
+  // 33 ms at 20 deg/s: the stamp matters (about 5 mm at the default box, far above the error).
+  EXPECT_GT(worst_late, 0.003);
+  EXPECT_GT(worst_late, 10.0 * err);
   EXPECT_GT(box.confidence, 0.9);
   const TargetEstimate hole = tracker.hole(static_cast<std::int64_t>(2.0e9));
   EXPECT_LT((hole.T_W.translation() - fx.scene.T_W_H().translation()).norm(), 0.001);
@@ -148,6 +150,102 @@ TEST(TargetTracker, FusesBothCamerasAndRejectsOutliers) {
   CameraFrame empty;
   empty.exposure_ns = static_cast<std::int64_t>(0.5e9);
   EXPECT_EQ(tracker.addFrame(empty).first, FrameResult::kNoMeasurement);
+}
+
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+TEST(TargetTracker, FollowsARotatingHoleAxisAndRejectsAnOutlierAxis) {
+  Fixture fx;
+  TargetTracker tracker(fx.model, {fx.cam0, fx.cam1});
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  for (double t = 0.0; t <= 4.5 + 1e-9; t += 0.002)  // 500 Hz: all of it fits the buffer
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+  // The hole axis turns at 3 deg/s about the world x axis through the (fixed) mouth centre.
+  const double rate = 3.0 * M_PI / 180.0;
+  const Eigen::Vector3d center_W = fx.scene.T_W_H().translation();
+  const Eigen::Vector3d axis0_W = fx.scene.T_W_H().linear().col(2);
+  auto trueAxis = [&](double time) {
+    return Eigen::Vector3d(Eigen::AngleAxisd(rate * time, Eigen::Vector3d::UnitX()) * axis0_W);
+  };
+  auto holeFrame = [&](int index, double time, const Eigen::Vector3d& axis_W, bool ambiguous) {
+    const Eigen::Isometry3d T_C_W = fx.cameraPose(index, time).inverse();
+    CameraFrame f;
+    f.camera_index = index;
+    f.exposure_ns = static_cast<std::int64_t>(std::llround(time * 1e9));
+    f.box.status = BoxPoseStatus::kNoTags;
+    f.hole.found = true;
+    f.hole.method = HoleMethod::kPredictedRoi;
+    f.hole.center_C = T_C_W * center_W + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    f.hole.axis_C = T_C_W.linear() * axis_W;
+    f.hole.axis_ambiguous = ambiguous;
+    return f;
+  };
+  int accepted = 0, frames = 0;
+  double t = 0.1;
+  double worst_last_second = 0.0;
+  for (; t < 4.0; t += 1.0 / 30.0, ++frames) {
+    accepted += tracker.addFrame(holeFrame(frames % 2, t, trueAxis(t), false)).second ==
+                FrameResult::kAccepted;
+    const TargetEstimate hole = tracker.hole(static_cast<std::int64_t>(std::llround(t * 1e9)));
+    if (t > 3.0)
+      worst_last_second =
+          std::max(worst_last_second, angleBetween(hole.T_W.linear().col(2), trueAxis(t)));
+  }
+  EXPECT_EQ(accepted, frames);  // a smoothly turning axis is never an outlier
+  const std::int64_t now = static_cast<std::int64_t>(std::llround(t * 1e9));
+  const TargetEstimate hole = tracker.hole(now);
+  const double turned = angleBetween(axis0_W, trueAxis(t));  // what a frozen axis would miss by
+  EXPECT_GT(turned, 10.0 * M_PI / 180.0);
+  EXPECT_LT(worst_last_second, 2.5 * M_PI / 180.0);
+  EXPECT_LT((hole.T_W.translation() - center_W).norm(), 0.001);
+  EXPECT_NEAR(hole.T_W.linear().determinant(), 1.0, 1e-9);
+  std::printf(
+      "[tracker] hole axis turning %.1f deg/s: lag at most %.2f deg over the last second "
+      "(a frozen axis: %.1f deg)\n",
+      rate * 180 / M_PI, worst_last_second * 180 / M_PI, turned * 180 / M_PI);
+
+  // An axis 30 deg off (at the right place) is an outlier and changes nothing.
+  const Eigen::Vector3d off_W =
+      Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()) * hole.T_W.linear().col(2);
+  EXPECT_EQ(tracker.addFrame(holeFrame(0, t, off_W, false)).second, FrameResult::kRejectedOutlier);
+  const TargetEstimate after = tracker.hole(now);
+  EXPECT_EQ(after.rejected, hole.rejected + 1);
+  EXPECT_LT((after.T_W.linear() - hole.T_W.linear()).norm(), 1e-12);
+  EXPECT_LT((after.T_W.translation() - hole.T_W.translation()).norm(), 1e-12);
+  // The same axis flagged ambiguous: the position is fused, the axis is not.
+  EXPECT_EQ(tracker.addFrame(holeFrame(1, t, off_W, true)).second, FrameResult::kAccepted);
+  EXPECT_LT((tracker.hole(now).T_W.linear() - hole.T_W.linear()).norm(), 1e-12);
+}
+
+TEST(TargetTracker, CameraMountFrameIsCheckedAtConstruction) {
+  Fixture fx;
+  CameraModel unmounted = fx.cam0;
+  unmounted.mount_frame.clear();
+  const std::vector<CameraModel> with_unmounted{fx.cam0, unmounted};
+  EXPECT_THROW(TargetTracker(fx.model, with_unmounted), Error);
+  CameraModel elsewhere = fx.cam1;
+  elsewhere.mount_frame = "tool_tip";
+  try {
+    TargetTracker tracker(fx.model, {elsewhere});
+    ADD_FAILURE() << "no error for mount_frame 'tool_tip'";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("mount_frame"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tool_tip"), std::string::npos) << e.what();
+  }
+  // Peer of cameraPoseInWorld: the URDF's own optical frames, which calib/cam*.yaml reproduce
+  // (their extrinsics equal the joints platform->cam0_optical and flange->cam1_optical).
+  RobotData data;
+  const VectorN q = fx.q(0.7);
+  const Eigen::Isometry3d T_W_C0 = cameraPoseInWorld(fx.model, data, q, fx.cam0);
+  const Eigen::Isometry3d T_W_C1 = cameraPoseInWorld(fx.model, data, q, fx.cam1);
+  forwardKinematics(fx.model, data, q);
+  EXPECT_LT((T_W_C0.matrix() - framePose(fx.model, data, fx.model.cam0_frame).matrix()).norm(),
+            1e-5);
+  EXPECT_LT((T_W_C1.matrix() - framePose(fx.model, data, fx.model.cam1_frame).matrix()).norm(),
+            1e-5);
 }
 
 }  // namespace
