@@ -178,11 +178,11 @@ TEST(ClosedLoopTorque, FiftyDegreeStepWithoutYawFeedForwardAlsoSettles) {
 
 // Velocity-controlled base: an inner yaw-rate loop with finite gain tracks the controller's
 // yaw-rate reference; the controller runs at 1 kHz with a zero-order hold.
-RunResult runAdmittance(double duration, double inner_gain, double* final_rate_ref,
-                        const ControllerGains& gains = ControllerGains{}) {
-  const RobotModel& model = samModel();
+template <typename Controller>
+RunResult runAdmittanceWith(Controller& controller, double duration, double inner_gain,
+                            double* final_rate_ref) {
+  const RobotModel& model = controller.model();
   RobotData data;
-  HierarchicalController controller(model, gains, BaseMode::kVelocity);
   VectorN q = bentConfiguration();
   VectorN qd = VectorN::Zero();
   TaskReferences refs = holdCurrentReferences(model, data, q);
@@ -231,6 +231,12 @@ RunResult runAdmittance(double duration, double inner_gain, double* final_rate_r
   return result;
 }
 
+RunResult runAdmittance(double duration, double inner_gain, double* final_rate_ref,
+                        const ControllerGains& gains = ControllerGains{}) {
+  HierarchicalController controller(samModel(), gains, BaseMode::kVelocity);
+  return runAdmittanceWith(controller, duration, inner_gain, final_rate_ref);
+}
+
 TEST(ClosedLoopAdmittance, FiftyDegreeYawStepThroughTheAdmittance) {
   double final_rate = 0.0;
   const RunResult r = runAdmittance(kStepAt + 8.0, 400.0, &final_rate);
@@ -260,6 +266,28 @@ TEST(ClosedLoopAdmittance, WithoutYawFeedForwardTheResponseIsSlowerThanInTorqueM
   EXPECT_LE(adm.peak_yaw_rate, tq.peak_yaw_rate);
   EXPECT_NEAR(adm.yaw_final_deg, kStepDeg, 0.02 * kStepDeg);
   EXPECT_LT(adm.ee_pos_dev_max, 2e-3);
+}
+
+// Regression: behind an inner loop with a finite gain (time constant M_bb / K_v of tens of ms) the
+// hierarchy must still keep the tool tip far better than the naive baseline on an off-axis mount.
+// With the damping of (21) on qd_b,des instead of the measured rate it was WORSE than the naive
+// one (Bullet, 0.15 m mount: 4.95e-5 m vs 2.89e-5 m).
+TEST(ClosedLoopAdmittance, HierarchyBeatsTheNaiveBaselineBehindALaggingInnerLoop) {
+  ControllerGains gains;
+  gains.yaw.feedforward = false;  // the paper's pure regulation, as in Fig. 4
+  for (const double inner_gain : {100.0, 200.0}) {
+    HierarchicalController hierarchical(test::offsetMountModel(), gains, BaseMode::kVelocity);
+    NaiveController naive(test::offsetMountModel(), gains, BaseMode::kVelocity);
+    double rate_h = 0.0, rate_n = 0.0;
+    const RunResult h = runAdmittanceWith(hierarchical, kStepAt + 4.0, inner_gain, &rate_h);
+    const RunResult n = runAdmittanceWith(naive, kStepAt + 4.0, inner_gain, &rate_n);
+    std::printf(
+        "offset mount, admittance, inner gain %.0f Nms/rad: EE dev hierarchical %.3e m, naive "
+        "%.3e m (ratio %.1f)\n",
+        inner_gain, h.ee_pos_dev_max, n.ee_pos_dev_max, n.ee_pos_dev_max / h.ee_pos_dev_max);
+    EXPECT_EQ(h.bad_status, 0);
+    EXPECT_LT(5.0 * h.ee_pos_dev_max, n.ee_pos_dev_max) << "inner gain " << inner_gain;
+  }
 }
 
 }  // namespace
