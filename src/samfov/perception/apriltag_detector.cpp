@@ -118,6 +118,7 @@ struct AprilTagDetector::Impl {
       if (params.refine_corners) {
         const bool mapped = lens.undistort && lens.distort;
         if (refineQuadCorners(full, &d.corners, refinement, mapped ? &lens : nullptr).ok) {
+          d.corners_refined = true;
           d.H = homographyFromTagCorners(d.corners);
           d.center = (d.H * Eigen::Vector3d::UnitZ()).hnormalized();
         }

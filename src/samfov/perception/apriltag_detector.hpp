@@ -50,6 +50,10 @@ struct TagDetection {
   /// bottom-left, bottom-right, top-right, top-left of the tag), OpenCV pixel convention.
   std::array<Eigen::Vector2d, 4> corners;
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  /// True if refine_corners re-fitted the corners (then H and center follow them); false for
+  /// libapriltag's corners (refine_corners off, or the refinement declined: thin bits, few edge
+  /// points).
+  bool corners_refined = false;
   /// Homography from tag coordinates ([-1,1]^2) to OpenCV pixels (row-major).
   Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
 };

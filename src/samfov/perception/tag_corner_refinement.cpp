@@ -126,7 +126,15 @@ CornerRefinementResult refineQuadCorners(const GrayImageView& image,
       const Eigen::Vector2d p0 = toImage(q0), p1 = toImage(q1);
       const double length = (p1 - p0).norm();
       if (!(length > 4.0)) return result;
-      const double bit = length / std::max(1, options.border_bits);
+      // Tag bit thickness across this edge: the quad's extent along the edge normal (to the
+      // opposite edge's midpoint) over the border's bit count. Foreshortening makes it smaller
+      // than the edge length suggests; the profile must stay inside the border bit.
+      const Eigen::Vector2d edge_normal = Eigen::Vector2d(-(p1 - p0).y(), (p1 - p0).x()) / length;
+      const Eigen::Vector2d opposite_mid =
+          0.5 * (toImage(fit_corners[(e + 2) % 4]) + toImage(fit_corners[(e + 3) % 4]));
+      const double bit =
+          std::abs(edge_normal.dot(opposite_mid - p0)) / std::max(1, options.border_bits);
+      if (!(bit >= options.min_bit_px)) return result;
       const double R = std::clamp(0.45 * bit, options.min_half_width_px, options.max_half_width_px);
       // Keep the profiles clear of the neighbouring edges' blur near the corners.
       const double margin = R + 2.0;

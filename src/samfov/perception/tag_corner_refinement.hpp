@@ -34,8 +34,11 @@ struct CornerRefinementOptions {
   int iterations = 2;              // resample-refit rounds from the current corners
   double sample_step_px = 0.25;    // along the profile across an edge
   double edge_spacing_px = 1.0;    // between profiles along an edge
-  double max_half_width_px = 3.0;  // R: the profile spans +-R px, R = min(this, 0.45 bit)
+  double max_half_width_px = 3.0;  // R: the profile spans +-R px, R = 0.45 bit clamped
   double min_half_width_px = 1.0;
+  /// Tags whose bits are thinner than this across an edge (far, or seen nearly edge-on) are
+  /// left to libapriltag: the profile would reach the neighbouring bits' edges.
+  double min_bit_px = 2.5;
   double max_corner_shift_px = 2.0;  // larger moves from the input corners are rejected
   double min_contrast = 8.0;         // grey levels across an edge for a profile to count
   int border_bits = 8;               // quad side in tag bits (libapriltag's width_at_border)
@@ -48,8 +51,8 @@ struct CornerRefinementResult {
 };
 
 /// Refines `corners` (4 quad corners in order around the quad, OpenCV pixel convention) in
-/// place. On failure (too few edge points, degenerate lines, a corner moving more than
-/// max_corner_shift_px) the corners are left unchanged and ok is false.
+/// place. On failure (bits thinner than min_bit_px, too few edge points, degenerate lines, a
+/// corner moving more than max_corner_shift_px) the corners are left unchanged and ok is false.
 CornerRefinementResult refineQuadCorners(const GrayImageView& image,
                                          std::array<Eigen::Vector2d, 4>* corners,
                                          const CornerRefinementOptions& options = {},

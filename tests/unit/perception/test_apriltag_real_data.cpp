@@ -300,5 +300,46 @@ TEST(AprilTagRealData, VispBenchmarkPosesAgainstTrueCmo) {
   }
 }
 
+TEST(AprilTagRealData, RefinedCornersStayNearTheRawOnesOrFallBack) {
+  // Real photos (blur, JPEG, tiny and edge-on tags): the refinement moves a corner by about the
+  // raw corners' own error or not at all; tags with bits under min_bit_px keep the raw corners.
+  const std::vector<std::string> photos = {
+      kData + "visp-apriltag/AprilTag.png",
+      kData + "apriltag-swarmathon/33369213973_9d9bb4cc96_c.jpg",
+      kData + "apriltag-swarmathon/34085369442_304b6bafd9_c.jpg",
+      kData + "apriltag-swarmathon/34139872896_defdb2f8d9_c.jpg"};
+  for (const std::string& path : photos) {
+    const GrayImage image = loadGrayImage(path);
+    AprilTagParams params;
+    params.decimate = 1.0;
+    params.refine_corners = false;
+    const auto raw = AprilTagDetector(params).detect(image.view());
+    params.refine_corners = true;
+    const auto refined = AprilTagDetector(params).detect(image.view());
+    ASSERT_EQ(raw.size(), refined.size()) << path;
+    ASSERT_FALSE(raw.empty()) << path;
+    int n_refined = 0;
+    double worst = 0.0, sum2 = 0.0;
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      EXPECT_FALSE(raw[i].corners_refined);
+      n_refined += refined[i].corners_refined;
+      for (int k = 0; k < 4; ++k) {
+        const double shift = (refined[i].corners[k] - raw[i].corners[k]).norm();
+        if (!refined[i].corners_refined) {
+          EXPECT_EQ(shift, 0.0);
+        }
+        worst = std::max(worst, shift);
+        sum2 += shift * shift;
+        EXPECT_LT(shift, 0.5) << path << " tag " << i << " corner " << k;
+      }
+    }
+    std::printf(
+        "[refine real] %s: %d/%zu tags refined, corner shift from raw rms %.3f px, worst "
+        "%.3f px\n",
+        path.substr(path.rfind('/') + 1).c_str(), n_refined, raw.size(),
+        std::sqrt(sum2 / (4.0 * raw.size())), worst);
+  }
+}
+
 }  // namespace
 }  // namespace samfov

@@ -117,6 +117,7 @@ std::vector<std::vector<CornerStats>> measure(const char* label, const std::vect
         int worst_id = -1, worst_k = -1;
         for (const TagDetection& d : detections) {
           EXPECT_TRUE(image.T_C_tag.count(d.id)) << d.id;
+          EXPECT_EQ(d.corners_refined, variant.refine_corners) << label << " tag " << d.id;
           if (!image.T_C_tag.count(d.id)) continue;
           const auto corners = tagCornersInTag(scene.findTag(d.id)->size_m);
           for (int k = 0; k < 4; ++k) {
