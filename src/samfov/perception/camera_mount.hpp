@@ -23,19 +23,20 @@ namespace samfov {
 /// camera's mount_frame is neither "platform" nor "lwr_flange", or the robot lacks that frame
 /// (setup only, not for real-time code).
 inline int cameraMountFrame(const RobotModel& model, const CameraModel& cam) {
-  const std::string where = cam.name.empty() ? "camera" : "camera '" + cam.name + "'";
+  // The message is built only on failure: the tracker calls this for every frame.
+  auto where = [&cam] { return cam.name.empty() ? "camera" : "camera '" + cam.name + "'"; };
   int frame = -1;
   if (cam.mount_frame == "platform") {
     frame = model.platform_frame;
   } else if (cam.mount_frame == "lwr_flange") {
     frame = model.flange_frame;
   } else {
-    throw Error(where,
+    throw Error(where(),
                 "mount_frame: expected 'platform' or 'lwr_flange', got '" + cam.mount_frame + "'");
   }
   if (frame < 0) {
-    throw Error(where, "mount_frame '" + cam.mount_frame + "': the robot model '" +
-                           model.source_file + "' has no such frame");
+    throw Error(where(), "mount_frame '" + cam.mount_frame + "': the robot model '" +
+                             model.source_file + "' has no such frame");
   }
   return frame;
 }
