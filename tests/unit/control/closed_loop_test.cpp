@@ -180,7 +180,7 @@ TEST(ClosedLoopTorque, FiftyDegreeStepWithoutYawFeedForwardAlsoSettles) {
 // yaw-rate reference; the controller runs at 1 kHz with a zero-order hold.
 template <typename Controller>
 RunResult runAdmittanceWith(Controller& controller, double duration, double inner_gain,
-                            double* final_rate_ref) {
+                            double* final_rate_ref, double step_deg = kStepDeg) {
   const RobotModel& model = controller.model();
   RobotData data;
   VectorN q = bentConfiguration();
@@ -194,7 +194,7 @@ RunResult runAdmittanceWith(Controller& controller, double duration, double inne
   controller.reset(state);
   RunResult result;
   double last_outside = 0.0;
-  const double target = kStepDeg * kDeg;
+  const double target = step_deg * kDeg;
   RobotCommand command;
   for (int k = 0; k < static_cast<int>(duration / kDt); ++k) {
     const double t = k * kDt;
@@ -279,8 +279,10 @@ TEST(ClosedLoopAdmittance, HierarchyBeatsTheNaiveBaselineBehindALaggingInnerLoop
     HierarchicalController hierarchical(test::offsetMountModel(), gains, BaseMode::kVelocity);
     NaiveController naive(test::offsetMountModel(), gains, BaseMode::kVelocity);
     double rate_h = 0.0, rate_n = 0.0;
-    const RunResult h = runAdmittanceWith(hierarchical, kStepAt + 4.0, inner_gain, &rate_h);
-    const RunResult n = runAdmittanceWith(naive, kStepAt + 4.0, inner_gain, &rate_n);
+    // A 20 deg step, as the torque-mode offset-mount tests: the 0.3 m mount's larger arm
+    // motion must stay clear of the torque limits (status kOk) from the default start.
+    const RunResult h = runAdmittanceWith(hierarchical, kStepAt + 4.0, inner_gain, &rate_h, 20.0);
+    const RunResult n = runAdmittanceWith(naive, kStepAt + 4.0, inner_gain, &rate_n, 20.0);
     std::printf(
         "offset mount, admittance, inner gain %.0f Nms/rad: EE dev hierarchical %.3e m, naive "
         "%.3e m (ratio %.1f)\n",

@@ -27,8 +27,8 @@ struct LimitRun {
   unsigned final_mask = 0;  // positionLimitActiveMask() at the end
 };
 
-// Gravity compensation plus joint damping on every joint, and a constant push of `push` Nm on
-// A2 from 0.2 rad inside its limit towards it, for 2 s.
+// Gravity compensation and joint damping on every joint, a PD holding the others at their start,
+// and a constant push of `push` Nm on A2 from 0.2 rad inside its limit towards it, for 2 s.
 LimitRun driveIntoLimit(bool limits_on, double push) {
   const RobotModel& model = samModel();
   SimParams params;
@@ -45,7 +45,9 @@ LimitRun driveIntoLimit(bool limits_on, double push) {
   for (int k = 0; k < 2000; ++k) {
     const VectorN& q = sim.trueQ();
     const VectorN& qd = sim.trueQd();
-    command.tau = computeGravity(model, data, q) - 5.0 * qd;
+    // The other joints held at q0 (a PD on top of gravity compensation), A2 pushed.
+    command.tau = computeGravity(model, data, q) + 50.0 * (q0 - q) - 5.0 * qd;
+    command.tau[kJoint] -= 50.0 * (q0[kJoint] - q[kJoint]);
     command.tau[kJoint] += push;
     sim.write(command);
     sim.advance();
