@@ -60,8 +60,8 @@ struct SimParams {
   /// iterations) in every physics substep (h = dt_s / substeps, 0.25 ms by default). It acts only
   /// when the joint would cross its limit within the substep, so away from the limits the motion
   /// is bit-identical to the unlimited one; a stop is inelastic (restitution 0). Measured
-  /// (tests/unit/sim/joint_limit_test.cpp): A2 driven into its limit by 20 Nm arrives at 1.6 rad/s,
-  /// overshoots by at most 3.4e-4 rad and then rests on the limit within 1e-15 rad.
+  /// (tests/unit/sim/joint_limit_test.cpp): A2 driven into its limit by 20 Nm arrives at 1.5 rad/s,
+  /// overshoots by 0.5-1.5e-4 rad and then rests on the limit within 1e-15 rad.
   bool joint_position_limits = true;
 
   /// Truth joint friction, added to the URDF's <dynamics friction/damping> of the truth model.

@@ -69,7 +69,7 @@ TEST(SimJointLimits, ADrivenJointStopsAtItsLimit) {
         "peak rate %.3f rad/s\n",
         push, run.max_beyond, run.final_gap, run.final_rate, run.peak_rate);
     EXPECT_GT(run.peak_rate, 0.3);    // it did arrive with speed
-    EXPECT_LT(run.max_beyond, 1e-3);  // stopped at the limit (measured <= 3.4e-4 rad)
+    EXPECT_LT(run.max_beyond, 1e-3);  // stopped at the limit (measured <= 1.5e-4 rad)
     EXPECT_LT(run.final_gap, 1e-4);   // resting on it
     EXPECT_LT(run.final_rate, 1e-3);
     EXPECT_EQ(run.final_mask, 1u << kJoint);  // only A2's constraint pushes
