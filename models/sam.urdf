@@ -9,7 +9,10 @@
 
   Platform assumptions (ours, not DLR's): the suspension point is 1.6 m above the floor, the platform
   is 0.8 x 0.8 x 0.2 m, 25 kg, with yaw inertia 4.0 kg m^2 (the paper's admittance uses
-  M_adm = 7.2 kg m^2). The arm hangs on the yaw axis, 0.15 m below the platform origin.
+  M_adm = 7.2 kg m^2). The arm hangs 0.15 m off the yaw axis (on the side away from cam0) and 0.30 m below
+  the platform origin, so a base yaw drags the arm base along a circle and the end effector feels
+  it unless the controller keeps the yaw task in the arm's null space (on the axis, A1 would be
+  coaxial with the yaw and no controller could show a difference).
   cam0 sits 0.40 m off the yaw axis and looks down and inward at the point 1.3 m below the platform
   on the yaw axis (about 0.3 m above the floor), so targets under the arm stay in view as it yaws.
 
@@ -39,7 +42,7 @@
   <joint name="lwr_mount" type="fixed">
     <parent link="platform"/>
     <child link="lwr_base"/>
-    <origin xyz="0 0 -0.15" rpy="3.14159265358979 0 0"/>
+    <origin xyz="-0.15 0 -0.30" rpy="3.14159265358979 0 0"/>
   </joint>
   <link name="lwr_base">
     <inertial>

@@ -7,16 +7,17 @@
 # y down as the tag is read, z INTO the tag face. (ViSP's tag frame is this one rotated 180 deg
 # about x.) A tag lying face up on the top face therefore has rpy_deg [180, 0, yaw].
 #
-# Default geometry: at the default start configuration (see models/scenarios) the peg hangs just
-# above the hole, so from cam0 the wrist and peg hide the hole; yawing the base by about 90 deg
-# moves cam0 round to the side, where it sees the hole and the tags while the end effector stays.
+# Default geometry: at the default start configuration (datasets/scenarios, q_deg [0, 0, -16.2, 0,
+# 68.3, 0, 84.5, 0]) the peg hangs 7 cm above the hole, so from cam0 the forearm and wrist hide the
+# hole; yawing the base by about 60 deg or more (the arm reconfigured so the end effector stays)
+# moves cam0 round to the side, where it sees the hole and the tags.
 family: tag36h11
 floor:
   z_m: 0.0
   size_m: [6.0, 6.0]
 box:
   size_m: [0.40, 0.30, 0.30]          # x, y, z; the top face is at T_W_O's z
-  T_W_O: {xyz: [0.475, 0.0, 0.30], rpy_deg: [0, 0, 0]}
+  T_W_O: {xyz: [0.35, 0.0, 0.30], rpy_deg: [0, 0, 0]}
 hole:
   center_O: [0.0, 0.0, 0.0]           # the mouth, on the top face
   diameter_m: 0.030

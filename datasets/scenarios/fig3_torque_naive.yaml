@@ -3,7 +3,7 @@ description: "Fig. 3 step with the naive baseline (EE impedance + joint-space ya
 mode: torque
 controller: naive
 duration_s: 8.0
-initial_q_deg: [0, 0, -20, 0, 40, 0, 60, 0]   # bent: the straight-hanging arm is singular
+initial_q_deg: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0]   # bent: the straight-hanging arm is singular
 base_yaw_target_deg: 50
 yaw_step_at_s: 1.0
 # The paper's pure yaw regulation (19) of the shaped reference, no rate/acceleration feed-forward

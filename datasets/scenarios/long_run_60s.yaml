@@ -3,7 +3,7 @@ description: "60 s of simulated time with measurement noise after the Fig. 3 ste
 mode: torque
 controller: hierarchical
 duration_s: 60.0
-initial_q_deg: [0, 0, -20, 0, 40, 0, 60, 0]   # bent: the straight-hanging arm is singular
+initial_q_deg: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0]   # bent: the straight-hanging arm is singular
 base_yaw_target_deg: 50
 yaw_step_at_s: 1.0
 # The paper's pure yaw regulation (19) of the shaped reference, no rate/acceleration feed-forward

@@ -1,9 +1,9 @@
 <?xml version="1.0"?>
-<!-- datasets/scenarios/sam_offset_mount.urdf: models/sam.urdf with ONE change, for the naive-vs-hierarchical
-     comparison: the LWR mount (joint lwr_mount) sits 0.15 m off the yaw axis (xyz -0.15 0 -0.15) instead of on it.
-     On the shipped model A1 is coaxial with the base yaw, so a yaw torque never reaches the arm and the naive
-     baseline cannot disturb the end effector; off the axis the platform drags the arm base along a circle.
-     Regenerate: sed "s|<origin xyz=\"0 0 -0.15\" rpy=\"3.14159265358979 0 0\"/>|<origin xyz=\"-0.15 0 -0.15\" rpy=\"3.14159265358979 0 0\"/>|" models/sam.urdf -->
+<!-- datasets/scenarios/sam_coaxial_mount.urdf: models/sam.urdf with ONE change: the LWR mount (joint
+     lwr_mount) sits ON the yaw axis (xyz 0 0 -0.30) instead of 0.15 m off it. Then A1 is coaxial with the
+     base yaw, a yaw torque never reaches the arm (J1 M^-1 e_0 = 0), and even the naive baseline cannot
+     disturb the end effector: the coaxial_mount_* scenarios show why the default mount is off the axis.
+     Regenerate: sed "s|<origin xyz=\"-0.15 0 -0.30\" rpy=\"3.14159265358979 0 0\"/>|<origin xyz=\"0 0 -0.30\" rpy=\"3.14159265358979 0 0\"/>|" models/sam.urdf -->
 <!--
   SAM: the DLR Suspended Aerial Manipulator, as samfov models it.
   world -> base_yaw (revolute z) -> platform -> lwr_mount (fixed) -> LWR4+ (7 revolute) -> flange
@@ -14,7 +14,10 @@
 
   Platform assumptions (ours, not DLR's): the suspension point is 1.6 m above the floor, the platform
   is 0.8 x 0.8 x 0.2 m, 25 kg, with yaw inertia 4.0 kg m^2 (the paper's admittance uses
-  M_adm = 7.2 kg m^2). The arm hangs on the yaw axis, 0.15 m below the platform origin.
+  M_adm = 7.2 kg m^2). The arm hangs 0.15 m off the yaw axis (on the side away from cam0) and 0.30 m below
+  the platform origin, so a base yaw drags the arm base along a circle and the end effector feels
+  it unless the controller keeps the yaw task in the arm's null space (on the axis, A1 would be
+  coaxial with the yaw and no controller could show a difference).
   cam0 sits 0.40 m off the yaw axis and looks down and inward at the point 1.3 m below the platform
   on the yaw axis (about 0.3 m above the floor), so targets under the arm stay in view as it yaws.
 
@@ -44,7 +47,7 @@
   <joint name="lwr_mount" type="fixed">
     <parent link="platform"/>
     <child link="lwr_base"/>
-    <origin xyz="-0.15 0 -0.15" rpy="3.14159265358979 0 0"/>
+    <origin xyz="0 0 -0.30" rpy="3.14159265358979 0 0"/>
   </joint>
   <link name="lwr_base">
     <inertial>

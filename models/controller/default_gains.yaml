@@ -7,8 +7,9 @@ ee:                        # task 1: SE(3) quaternion impedance of the tool tip,
   K_P: [1000, 1000, 1000]  # N/m, translational stiffness (paper: ~1000)
   K_O: [60, 60, 60]        # Nm/rad, rotational stiffness (paper: ~60)
   # N s/m (3), N m s/rad (3), from the closed-loop poles of Lambda_1 at the default bent
-  # configuration q_deg = [0, 0, -20, 0, 40, 0, 60, 0] (diag Lambda_1 ~ 10.8, 4.1, 5.0 kg and
-  # 0.15, 0.39, 7.4e-4 kg m^2): all modes zeta >= 0.45, fastest pole ~ -1000/s (stable at 1 kHz).
+  # configuration q_deg = [0, 0, -16.2, 0, 68.3, 0, 84.5, 0] (diag Lambda_1 ~ 8.5, 3.8, 3.3 kg and
+  # 0.13, 0.30, 7.4e-4 kg m^2): all modes zeta >= 0.51, fastest pole ~ -1020/s (stable at 1 kHz),
+  # also along the Fig. 3 yaw step.
   # The peg-axis inertia is tiny, hence 0.3 on z rotation (4 would put a pole at -5500/s).
   K_D: [120, 90, 100, 6, 8, 0.3]
   feedforward: true        # Lambda_1 Vdot_ref + mu_11 V_ref (Dietrich & Ott 2020 tracking)

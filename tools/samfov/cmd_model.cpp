@@ -2,13 +2,17 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "samfov/core/error.hpp"
 #include "samfov/model/dynamics.hpp"
+#include "samfov/model/inverse_kinematics.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/urdf_loader.hpp"
 
@@ -21,6 +25,8 @@ struct ModelOptions {
   std::string qd_text;
   bool degrees = false;
   bool json = false;
+  double hold_ee_yaw_deg = std::numeric_limits<double>::quiet_NaN();
+  bool q_only = false;
 };
 
 template <typename M>
@@ -50,11 +56,46 @@ void printMatrix(const std::string& name, const M& m) {
 int runModel(const ModelOptions& opt) {
   const std::string path = opt.urdf.empty() ? defaultUrdfPath() : opt.urdf;
   const RobotModel model = loadUrdf(path);
-  const VectorN q =
-      opt.q_text.empty() ? VectorN::Zero().eval() : parseJointVector(opt.q_text, "--q", opt.degrees);
+  VectorN q = opt.q_text.empty() ? VectorN::Zero().eval()
+                                 : parseJointVector(opt.q_text, "--q", opt.degrees);
   const VectorN qd = opt.qd_text.empty() ? VectorN::Zero().eval()
                                          : parseJointVector(opt.qd_text, "--qd", opt.degrees);
   RobotData data;
+  nlohmann::json ik_json;
+  if (!std::isnan(opt.hold_ee_yaw_deg)) {
+    // The arm configuration that keeps the tool tip of --q with the base turned to the given yaw
+    // (the self-motion of the secondary task), from --q's branch.
+    const JointLimits& yaw_limits = model.bodies[0].limits;
+    const double yaw = opt.hold_ee_yaw_deg * M_PI / 180.0;
+    if (!(yaw >= yaw_limits.lower && yaw <= yaw_limits.upper)) {
+      throw Error("--hold-ee-yaw", "expected a base yaw within the joint limits [" +
+                                       std::to_string(yaw_limits.lower * 180.0 / M_PI) + ", " +
+                                       std::to_string(yaw_limits.upper * 180.0 / M_PI) + "] deg");
+    }
+    forwardKinematics(model, data, q);
+    const Eigen::Isometry3d T_W_E_held = framePose(model, data, model.ee_frame);
+    IkOptions ik;
+    ik.locked[0] = true;
+    VectorN q_init = q;
+    q_init[0] = yaw;
+    const IkResult r = solveFramePoseIk(model, data, model.ee_frame, T_W_E_held, q_init, ik);
+    if (r.status != IkStatus::kConverged) {
+      throw Error("--hold-ee-yaw", "the arm cannot keep the tool tip at base yaw " +
+                                       std::to_string(opt.hold_ee_yaw_deg) + " deg (left " +
+                                       std::to_string(r.position_error_m) + " m)");
+    }
+    q = r.q;
+    ik_json = {{"yaw_deg", opt.hold_ee_yaw_deg},
+               {"position_error_m", r.position_error_m},
+               {"rotation_error_rad", r.rotation_error_rad},
+               {"iterations", r.iterations}};
+  }
+  if (opt.q_only) {
+    const double scale = opt.degrees ? 180.0 / M_PI : 1.0;
+    for (int i = 0; i < kDof; ++i) std::cout << (i ? " " : "") << q[i] * scale;
+    std::cout << "\n";
+    return 0;
+  }
   computeAllTerms(model, data, q, qd);
   const Eigen::Isometry3d T_W_E = framePose(model, data, model.ee_frame);
   Matrix6N J_E;
@@ -89,6 +130,7 @@ int runModel(const ModelOptions& opt) {
     out["T_W_E"] = toJson(T_W_E.matrix());
     out["J_E"] = toJson(J_E);
     out["T_W_C0"] = toJson(T_W_C0);
+    if (!ik_json.is_null()) out["hold_ee"] = ik_json;
     std::cout << out.dump() << "\n";
     return 0;
   }
@@ -130,6 +172,10 @@ const Registrar registrar("model", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--qd", opt->qd_text, "joint rates, 8 values (rad/s, or deg/s with --deg)");
   sub->add_flag("--deg", opt->degrees, "read --q and --qd in degrees");
   sub->add_flag("--json", opt->json, "print one JSON object");
+  sub->add_option("--hold-ee-yaw", opt->hold_ee_yaw_deg,
+                  "turn the base to this yaw (deg) and reconfigure the arm so the tool tip keeps "
+                  "its --q pose (inverse kinematics); then print for that configuration");
+  sub->add_flag("--q-only", opt->q_only, "print only q (deg with --deg), e.g. for render --q");
   return [opt] { return runModel(*opt); };
 });
 

@@ -42,7 +42,7 @@ bool Scenario::nominalModel() const {
 
 VectorN Scenario::defaultInitialQ() {
   VectorN q;
-  q << 0.0, 0.0, -20.0, 0.0, 40.0, 0.0, 60.0, 0.0;
+  q << 0.0, 0.0, -16.2, 0.0, 68.3, 0.0, 84.5, 0.0;
   return q * kDegToRad;
 }
 

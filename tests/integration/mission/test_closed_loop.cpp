@@ -119,19 +119,12 @@ TEST(ClosedLoop, Fig4AdmittanceIsSmootherAndSlowerThanTorque) {
 }
 
 // The paper's "need for such an approach": without the null-space projection the same yaw step
-// moves the EE at least 10x more (from the pre-step pose). On the shipped model the arm hangs
-// coaxially on the yaw axis, so a yaw torque never reaches the arm (A1 is a free coaxial joint)
-// and neither controller moves the EE beyond round-off: the comparison needs the off-axis mount.
+// moves the EE at least 10x more (from the pre-step pose), in torque mode (Fig. 3) on the
+// nominal model. Admittance mode is reported. On a coaxial mount (sam_coaxial_mount.urdf) a yaw
+// torque never reaches the arm and neither controller moves the EE beyond round-off.
 TEST(ClosedLoop, NaiveBaselineDisturbsTheEndEffectorTenTimesMore) {
-  const RunSummary hier = run("fig3_torque").summary;
-  const RunSummary naive = run("fig3_torque_naive").summary;
-  report("fig3_torque", hier);
-  report("fig3_torque_naive", naive);
-  EXPECT_LT(hier.ee_pos_dev_max_m, 1e-9);
-  EXPECT_LT(naive.ee_pos_dev_max_m, 1e-9) << "the coaxial mount no longer decouples the yaw";
-
-  for (const char* mode : {"torque", "admittance"}) {
-    const std::string name = std::string("offset_mount_") + mode;
+  for (const char* base : {"fig3_torque", "fig4_admittance"}) {
+    const std::string name = base;
     const RunSummary h = run(name).summary;
     const RunSummary n = run(name + "_naive").summary;
     report(name, h);
@@ -140,10 +133,17 @@ TEST(ClosedLoop, NaiveBaselineDisturbsTheEndEffectorTenTimesMore) {
                 n.ee_pos_dev_max_m / h.ee_pos_dev_max_m);
     EXPECT_EQ(n.nonfinite_count, 0) << name;
     EXPECT_EQ(h.nonfinite_count, 0) << name;
-    if (std::string(mode) == "torque") {
+    if (name == "fig3_torque") {
       EXPECT_GE(n.ee_pos_dev_max_m, 10.0 * h.ee_pos_dev_max_m) << name;
+      EXPECT_GT(n.ee_pos_dev_max_m, 2e-5) << "the yaw no longer reaches the arm";
     }
   }
+  const RunSummary coaxial = run("coaxial_mount_torque").summary;
+  const RunSummary coaxial_naive = run("coaxial_mount_torque_naive").summary;
+  report("coaxial_mount_torque", coaxial);
+  report("coaxial_mount_torque_naive", coaxial_naive);
+  EXPECT_LT(coaxial.ee_pos_dev_max_m, 1e-9);
+  EXPECT_LT(coaxial_naive.ee_pos_dev_max_m, 1e-9) << "a coaxial yaw should not reach the tool";
 }
 
 // mass x1.1 and a 1 cm COM error: both controllers in both modes. A gravity-model error affects

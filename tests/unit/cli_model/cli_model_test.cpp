@@ -146,6 +146,33 @@ TEST(CliModelTest, DefaultStateIsZeroAndDegreesAreConverted) {
   EXPECT_EQ(runSamfov("model --json --q 0,0,0,0,0,0,0,0").exit_code, 0);
 }
 
+// --hold-ee-yaw: the printed configuration has the requested yaw and the same tool-tip pose
+// (checked through the library's forward kinematics, not the command's own output).
+TEST(CliModelTest, HoldEeYawKeepsTheToolTip) {
+  const char* start = "0 0 -16.2 0 68.3 0 84.5 0";
+  const RunResult run =
+      runSamfov(std::string("model --deg --q \"") + start + "\" --hold-ee-yaw 75 --q-only");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const RobotModel model = loadUrdf(defaultUrdfPath());
+  RobotData data;
+  forwardKinematics(model, data, parse(start) * (M_PI / 180));
+  const Eigen::Isometry3d held = framePose(model, data, model.ee_frame);
+  const VectorN q = parse(run.out.c_str()) * (M_PI / 180);
+  EXPECT_NEAR(q[0], 75 * M_PI / 180, 1e-9);
+  forwardKinematics(model, data, q);
+  const Eigen::Isometry3d now = framePose(model, data, model.ee_frame);
+  // --q-only prints 6 significant digits, so agreement is to ~1e-5 rad per joint.
+  EXPECT_LT((now.translation() - held.translation()).norm(), 2e-5);
+  EXPECT_LT(Eigen::AngleAxisd(now.linear().transpose() * held.linear()).angle(), 1e-4);
+  const RunResult json =
+      runSamfov(std::string("model --json --deg --q \"") + start + "\" --hold-ee-yaw 75");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  const nlohmann::json j = nlohmann::json::parse(json.out);
+  EXPECT_LT(j["hold_ee"]["position_error_m"].get<double>(), 1e-9);
+  expectOneErrorLine(runSamfov(std::string("model --deg --q \"") + start + "\" --hold-ee-yaw 400"),
+                     "--hold-ee-yaw");
+}
+
 TEST(CliModelTest, TextReportListsTheTree) {
   const RunResult run = runSamfov("model");
   ASSERT_EQ(run.exit_code, 0) << run.err;

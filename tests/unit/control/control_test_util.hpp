@@ -27,17 +27,17 @@ inline const RobotModel& samModel() {
   return model;
 }
 
-/// SAM with the arm mounted 0.3 m off the yaw axis. In models/sam.urdf the arm hangs on the yaw
-/// axis, so the yaw and A1 axes are collinear and a base torque cannot accelerate the tool tip at
-/// all (J1 M^-1 e_0 = 0 identically); the off-axis mount, like the real SAM's, couples them, so
-/// the decoupling is exercised in general and the naive baseline shows its flaw.
+/// A second SAM geometry: the arm mounted 0.3 m off the yaw axis on the other side and 0.15 m
+/// below the platform (models/sam.urdf: 0.15 m off, 0.30 m below), so the decoupling tests do not
+/// hold for one mount only. Any off-axis mount couples the yaw to the tool tip
+/// (J1 M^-1 e_0 != 0); a coaxial one would not.
 inline const RobotModel& offsetMountModel() {
   static const RobotModel model = [] {
     std::ifstream file(defaultUrdfPath());
     std::stringstream text;
     text << file.rdbuf();
     std::string xml = text.str();
-    const std::string mount = "<origin xyz=\"0 0 -0.15\" rpy=\"3.14159265358979 0 0\"/>";
+    const std::string mount = "<origin xyz=\"-0.15 0 -0.30\" rpy=\"3.14159265358979 0 0\"/>";
     const std::size_t at = xml.find(mount);
     if (at == std::string::npos) throw std::runtime_error("lwr_mount origin not found in URDF");
     xml.replace(at, mount.size(), "<origin xyz=\"0.3 0 -0.15\" rpy=\"3.14159265358979 0 0\"/>");
@@ -46,11 +46,11 @@ inline const RobotModel& offsetMountModel() {
   return model;
 }
 
-/// q_deg = [0, 0, -20, 0, 40, 0, 60, 0]: bent, away from singularities (tool tip ~ (0.475, 0,
-/// 0.37) m, peg pointing down).
+/// q_deg = [0, 0, -16.2, 0, 68.3, 0, 84.5, 0], the default start: bent, away from singularities
+/// (tool tip at (0.35, 0, 0.37) m, 7 cm above the hole, peg pointing down).
 inline VectorN bentConfiguration() {
   VectorN q;
-  q << 0, 0, -20, 0, 40, 0, 60, 0;
+  q << 0, 0, -16.2, 0, 68.3, 0, 84.5, 0;
   return q * kDeg;
 }
 

@@ -36,9 +36,9 @@ TEST(Scenario, DefaultsOfAMinimalFile) {
   EXPECT_FALSE(s.gains.has_value());
   EXPECT_TRUE(s.nominalModel());
   EXPECT_EQ(s.log_decimation, 10);
-  EXPECT_NEAR(s.initial_q[2], -20.0 * M_PI / 180.0, 1e-15);
-  EXPECT_NEAR(s.initial_q[4], 40.0 * M_PI / 180.0, 1e-15);
-  EXPECT_NEAR(s.initial_q[6], 60.0 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(s.initial_q[2], -16.2 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(s.initial_q[4], 68.3 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(s.initial_q[6], 84.5 * M_PI / 180.0, 1e-15);
   // The default is bent: the straight-hanging arm is singular.
   EXPECT_GT(s.initial_q.cwiseAbs().sum(), 1.0);
 }
@@ -139,10 +139,10 @@ TEST(Scenario, BadValuesNameTheField) {
 }
 
 TEST(Scenario, UrdfIsResolvedAgainstTheScenarioFolder) {
-  const Scenario s =
-      loadScenario(std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/offset_mount_torque.yaml");
+  const Scenario s = loadScenario(std::string(SAMFOV_SOURCE_DIR) +
+                                  "/datasets/scenarios/coaxial_mount_torque.yaml");
   EXPECT_EQ(s.urdf_path,
-            std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/sam_offset_mount.urdf");
+            std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/sam_coaxial_mount.urdf");
   EXPECT_NE(errorOf("urdf: no_such_robot.urdf\n").find("urdf"), std::string::npos);
 }
 
@@ -159,8 +159,8 @@ TEST(Scenario, ShippedScenariosParse) {
   for (const char* name :
        {"fig3_torque", "fig4_admittance", "fig3_torque_naive", "fig4_admittance_naive",
         "model_error_torque", "model_error_torque_naive", "model_error_admittance",
-        "model_error_admittance_naive", "long_run_60s", "offset_mount_torque",
-        "offset_mount_torque_naive", "offset_mount_admittance", "offset_mount_admittance_naive"}) {
+        "model_error_admittance_naive", "long_run_60s", "coaxial_mount_torque",
+        "coaxial_mount_torque_naive"}) {
     const std::string path =
         std::string(SAMFOV_SOURCE_DIR) + "/datasets/scenarios/" + name + ".yaml";
     SCOPED_TRACE(path);

@@ -109,7 +109,7 @@ TEST(CliDetect, SceneGivesBoxPoseAndHole) {
   saveGrayImagePng(png, test::renderBoxTop(cam, scene, T_C_O, {}, 2.0, 4));
   const CliRun r =
       run(png + " --camera " + std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml --scene " +
-          defaultScenePath() + " --q \"0 0 -20 0 40 0 60 0\" --deg --json");
+          defaultScenePath() + " --q \"0 0 -16.2 0 68.3 0 84.5 0\" --deg --json");
   EXPECT_EQ(r.exit_code, 0);
   ASSERT_EQ(r.lines.size(), 1u);
   const auto& j = r.lines[0];

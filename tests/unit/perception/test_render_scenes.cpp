@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "samfov/core/rotation.hpp"
+#include "samfov/model/inverse_kinematics.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/box_pose.hpp"
@@ -102,11 +103,21 @@ TEST(RenderedScenes, ArmOcclusionIsReportedNotAWrongPose) {
   RenderOptions options;
   options.noise_std = 2.0;
   int occluded_cases = 0, wrong = 0, views = 0;
-  // Base yaw sweep at the scenarios' bent start posture: cam0 circles the workspace while the
-  // arm and peg hang over the box, hiding tags and the hole from some yaws.
-  for (double yaw_deg = -120; yaw_deg <= 120; yaw_deg += 20) {
-    VectorN q;
-    q << yaw_deg * M_PI / 180, 0, -20 * M_PI / 180, 0, 40 * M_PI / 180, 0, 60 * M_PI / 180, 0;
+  // Base yaw sweep from the scenarios' start posture, the arm reconfigured (inverse kinematics)
+  // so that the peg stays 7 cm over the hole, as the secondary task would: cam0 circles the
+  // workspace while the forearm and peg hide tags and the hole from some yaws.
+  VectorN q;
+  q << 0, 0, -16.2, 0, 68.3, 0, 84.5, 0;
+  q *= M_PI / 180;
+  forwardKinematics(model, data, q);
+  const Eigen::Isometry3d T_W_E = framePose(model, data, model.ee_frame);
+  IkOptions ik;
+  ik.locked[0] = true;
+  for (double yaw_deg = -60; yaw_deg <= 150; yaw_deg += 15) {
+    q[0] = yaw_deg * M_PI / 180;
+    const IkResult held = solveFramePoseIk(model, data, model.ee_frame, T_W_E, q, ik);
+    ASSERT_EQ(held.status, IkStatus::kConverged) << "yaw " << yaw_deg;
+    q = held.q;
     forwardKinematics(model, data, q);
     const Eigen::Isometry3d T_W_C = framePose(model, data, model.cam0_frame);
     const RenderResult image = renderer.render(cam, T_W_C, q, options);

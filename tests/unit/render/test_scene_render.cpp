@@ -11,6 +11,7 @@
 
 #include "render_test_util.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/model/inverse_kinematics.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
@@ -24,7 +25,7 @@ using test::testCamera;
 
 VectorN defaultStartQ() {
   VectorN q;
-  q << 0, 0, -20, 0, 40, 0, 60, 0;
+  q << 0, 0, -16.2, 0, 68.3, 0, 84.5, 0;
   return q * M_PI / 180.0;
 }
 
@@ -206,9 +207,9 @@ TEST_F(SceneRenderTest, TheArmIsDrawnWhereItsCapsulesProjectAndHidesWhatIsBehind
 }
 
 // The premise of the field-of-view optimisation on the default scene: at the default start
-// configuration the arm hides the hole from cam0, and a base yaw that keeps the end effector
-// in place (A1 turns with the base: the arm hangs upside down, so q[1] = +q[0]) reveals the hole
-// and whole markers.
+// configuration the arm hides the hole from cam0, and a base yaw with the arm reconfigured to keep
+// the end effector in place (inverse kinematics with the yaw locked: the self-motion the
+// secondary task excites) reveals the hole and whole markers.
 TEST_F(SceneRenderTest, DefaultStartHidesTheHoleFromCam0AndAYawRevealsIt) {
   ASSERT_TRUE(renderer_);
   const CameraModel cam =
@@ -227,7 +228,17 @@ TEST_F(SceneRenderTest, DefaultStartHidesTheHoleFromCam0AndAYawRevealsIt) {
   };
   const VectorN q0 = defaultStartQ();
   VectorN q_yaw = q0;
-  q_yaw[0] = q_yaw[1] = 90.0 * M_PI / 180.0;
+  {
+    RobotData data;
+    forwardKinematics(model_, data, q0);
+    IkOptions ik;
+    ik.locked[0] = true;
+    q_yaw[0] = 90.0 * M_PI / 180.0;
+    const IkResult r = solveFramePoseIk(model_, data, model_.ee_frame,
+                                        framePose(model_, data, model_.ee_frame), q_yaw, ik);
+    ASSERT_EQ(r.status, IkStatus::kConverged);
+    q_yaw = r.q;
+  }
   std::map<std::uint16_t, long> start, start_bare, yawed, yawed_bare;
   const Eigen::Vector3d p0 = countLabels(q0, true, &start);
   countLabels(q0, false, &start_bare);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "samfov/model/dynamics.hpp"
+#include "samfov/model/inverse_kinematics.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/sim/bullet_simulator.hpp"
@@ -19,46 +20,26 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-VectorN startPose() {  // datasets/scenarios default: [0, 0, -20, 0, 40, 0, 60, 0] deg
+VectorN startPose() {  // datasets/scenarios default: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0] deg
   VectorN q;
-  q << 0.0, 0.0, -20.0, 0.0, 40.0, 0.0, 60.0, 0.0;
+  q << 0.0, 0.0, -16.2, 0.0, 68.3, 0.0, 84.5, 0.0;
   return q * kDeg;
 }
 
-// The default scene with the box raised by 15 cm: in models/scene.yaml the peg, held
-// vertical, reaches only a few centimetres below the start pose, not 4-9 cm into the hole.
+// The default scene: from the default start the peg, held vertical, reaches the hole's bottom.
 const Scene& scene() {
-  static const Scene s = [] {
-    Scene raised = loadScene(std::string(SAMFOV_SOURCE_DIR) + "/models/scene.yaml");
-    raised.T_W_O.translation().z() += 0.15;
-    raised.box_size_m.z() += 0.15;
-    return raised;
-  }();
+  static const Scene s = loadScene(std::string(SAMFOV_SOURCE_DIR) + "/models/scene.yaml");
   return s;
 }
 
-// Damped least squares on the tool tip's pose, base yaw fixed (the test's own IK).
-VectorN solveIk(const RobotModel& model, VectorN q, const Eigen::Isometry3d& T_W_target) {
+// The library's inverse kinematics on the tool tip's pose, base yaw locked.
+VectorN solveIk(const RobotModel& model, const VectorN& q, const Eigen::Isometry3d& T_W_target) {
   RobotData data;
-  Matrix6N J;
-  for (int iter = 0; iter < 200; ++iter) {
-    forwardKinematics(model, data, q);
-    const Eigen::Isometry3d T = framePose(model, data, model.ee_frame);
-    Vector6 error;  // in the tool frame, linear first
-    error.head<3>() = T.linear().transpose() * (T_W_target.translation() - T.translation());
-    const Eigen::AngleAxisd rot(T.linear().transpose() * T_W_target.linear());
-    error.tail<3>() = rot.angle() * rot.axis();
-    if (error.norm() < 1e-12) break;
-    frameBodyJacobian(model, data, model.ee_frame, J);
-    J.col(0).setZero();
-    const Matrix6 A = J * J.transpose() + 1e-6 * Matrix6::Identity();
-    q += J.transpose() * A.ldlt().solve(error);
-  }
-  forwardKinematics(model, data, q);
-  const Eigen::Isometry3d T = framePose(model, data, model.ee_frame);
-  EXPECT_LT((T.translation() - T_W_target.translation()).norm(), 1e-6) << "IK did not converge";
-  EXPECT_TRUE(T.linear().isApprox(T_W_target.linear(), 1e-6));
-  return q;
+  IkOptions options;
+  options.locked[0] = true;
+  const IkResult r = solveFramePoseIk(model, data, model.ee_frame, T_W_target, q, options);
+  EXPECT_EQ(r.status, IkStatus::kConverged) << "IK left " << r.position_error_m << " m";
+  return r.q;
 }
 
 double tipZ(const RobotModel& model, const BulletSimulator& sim) {
@@ -120,8 +101,8 @@ Eigen::Isometry3d verticalToolAt(const Eigen::Vector3d& p_W) {
 TEST(SimScene, BoxTopStopsThePeg) {
   const RobotModel& model = simtest::samModel();
   const Eigen::Vector3d top = scene().T_W_O.translation();
-  // Beside the hole, 10 cm along the box's x axis: aim 4 cm into the box.
-  const Eigen::Vector3d p = scene().T_W_H().translation() + scene().T_W_O.linear().col(0) * 0.1;
+  // Beside the hole, 10 cm along the box's -x axis (towards the arm): aim 4 cm into the box.
+  const Eigen::Vector3d p = scene().T_W_H().translation() - scene().T_W_O.linear().col(0) * 0.1;
   const VectorN q_above =
       solveIk(model, startPose(), verticalToolAt(p + Eigen::Vector3d(0, 0, 0.05)));
   const VectorN q_inside = solveIk(model, q_above, verticalToolAt(p - Eigen::Vector3d(0, 0, 0.04)));
