@@ -41,7 +41,7 @@ const GrayImage& realImage(int which) {
   return which == 0 ? visp : swarm;
 }
 
-/// range(0): decimate; refine_corners is the default (on) unless the benchmark sets it.
+/// range(0): decimate; refine_corners is the default (off) unless the benchmark sets it.
 AprilTagParams paramsFor(const benchmark::State& state) {
   AprilTagParams p;
   p.decimate = static_cast<double>(state.range(0));

@@ -27,7 +27,7 @@ struct DetectOptions {
   std::vector<std::string> images;
   AprilTagParams params;
   std::string refine_edges = "on";
-  std::string refine_corners = "on";
+  std::string refine_corners = "off";
   std::string camera;
   double tag_size = 0.0;
   std::string scene;
@@ -220,7 +220,7 @@ const Registrar registrar("detect", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--threads", opt->params.threads, "detector threads (default 1)");
   sub->add_option("--refine-edges", opt->refine_edges, "on|off (default on)");
   sub->add_option("--refine-corners", opt->refine_corners,
-                  "on|off: sub-pixel edge-line corner refinement (default on; off gives "
+                  "on|off: sub-pixel edge-line corner refinement (default off: "
                   "libapriltag's raw corners)");
   sub->add_option("--camera", opt->camera, "OpenCV FileStorage calibration (calib/cam0.yaml)");
   sub->add_option("--tag-size", opt->tag_size,

@@ -31,10 +31,12 @@ struct AprilTagParams {
   int threads = 1;        // nthreads, 1..64
   bool refine_edges = true;
   /// Re-fit the quad corners by sub-pixel edge lines on the full-resolution image
-  /// (refineQuadCorners). On by default: on rendered cam0 images it brings the worst corner from
-  /// 0.24 px to under 0.15 px of the true projection. Off gives libapriltag's raw corners
-  /// (shifted to OpenCV's convention), which is what published raw-corner datasets hold.
-  bool refine_corners = true;
+  /// (refineQuadCorners), ~0.12 ms per tag. On rendered cam0 images (decimate 1 or 2) it brings
+  /// the worst corner from 0.24 px to 0.036 px of the true projection (0.013 px with
+  /// setLensUndistortion); on real photos it moves corners by 0.1-0.15 px rms from libapriltag's.
+  /// Off (the default) gives libapriltag's raw corners (shifted to OpenCV's convention), which
+  /// published raw-corner datasets and the CLI's convention checks hold.
+  bool refine_corners = false;
   double decode_sharpening = 0.25;
   int max_hamming = 2;  // detections with more bit errors are dropped (0..3)
 };

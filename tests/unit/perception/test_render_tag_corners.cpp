@@ -166,7 +166,7 @@ TEST(RenderedTagCorners, WithinPoint15PxOfTrueProjection) {
   EXPECT_NEAR(raw_offset.x(), 0.5, 0.05);
   EXPECT_NEAR(raw_offset.y(), 0.5, 0.05);
   std::printf("[corners] libapriltag raw offset (%.4f, %.4f) px\n", raw_offset.x(), raw_offset.y());
-  // The default detector (refine_corners on, no lens given) and the lens-aware refinement.
+  // The refinement (refine_corners on), in image pixels (no lens given) and undistorted.
   for (int v : {kRefinedImage, kRefinedUndistorted}) {
     for (const CornerStats& s : stats[v]) {
       EXPECT_EQ(s.n, 48);
