@@ -21,7 +21,9 @@ elbow:                     # task 3: damping of E1 (q[3]), eq. (20)
   K_D: 3                   # Nm s/rad (paper: ~3)
   limit_margin_deg: 10     # inside this distance to an E1 limit a spring pushes back
   limit_stiffness: 50      # Nm/rad
-admittance:                # velocity-controlled base, eq. (21): M qdd_b,des + D qd_b,des = tau_b
+admittance:                # velocity-controlled base, eq. (21), with the damping on the MEASURED
+                           # rate: M qdd_b,des = tau_b - D qd_b (what the decoupling's model (22)
+                           # assumes; with D qd_b,des a lagging inner loop leaks into the EE)
   M: 7.2                   # kg m^2 (paper)
   D: 64                    # kg m^2/s (paper)
 safety:

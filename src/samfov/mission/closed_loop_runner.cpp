@@ -201,6 +201,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   RobotCommand command;
   StepSample sample;
   bool sim_failed = false;
+  long position_limit_active_steps = 0;
   for (long k = 0; k < steps; ++k) {
     const RobotState state = robot.read();
     const double t = state.time_s;
@@ -239,6 +240,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     if (options.on_step) options.on_step(sample);
 
     robot.advance();
+    if (sim.positionLimitActiveMask() != 0) ++position_limit_active_steps;
     if (!sim.healthy()) {
       sim_failed = true;
       result.notes.push_back("the simulated state became non-finite at t = " + fmt(t) +
@@ -257,6 +259,8 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   result.summary = metrics.summary(wall_s);
   if (sim_failed) ++result.summary.nonfinite_count;
+  result.summary.position_limit_active_steps = position_limit_active_steps;
+  result.summary.velocity_limit_exceeded_steps = sim.velocityLimitExceededCount();
   if (sim.nonfiniteCommandCount() > 0) {
     result.notes.push_back(std::to_string(sim.nonfiniteCommandCount()) +
                            " non-finite command entries were replaced by 0 by the simulator");

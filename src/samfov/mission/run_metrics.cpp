@@ -169,6 +169,8 @@ void writeSummaryJson(const std::string& path, const RunSummary& s,
   j["q_max_deg"] = jsonVector(s.q_max * kRadToDeg);
   j["qd_abs_max"] = jsonVector(s.qd_abs_max);
   j["nonfinite_count"] = s.nonfinite_count;
+  j["position_limit_active_steps"] = s.position_limit_active_steps;
+  j["velocity_limit_exceeded_steps"] = s.velocity_limit_exceeded_steps;
   nlohmann::json counts = nlohmann::json::object();
   for (const auto& [code, count] : s.status_counts) {
     counts[status_name ? status_name(code) : std::to_string(code)] = count;

@@ -59,6 +59,10 @@ struct RunSummary {
   VectorN q_max = VectorN::Constant(-1e300);
   VectorN qd_abs_max = VectorN::Zero();
   long nonfinite_count = 0;
+  // From the simulator (the truth), filled in by the runner: control periods in which a joint's
+  // position-limit constraint pushed, and that ended with a joint over its velocity limit.
+  long position_limit_active_steps = 0;
+  long velocity_limit_exceeded_steps = 0;
   std::map<int, long> status_counts;
   double lambda_offdiag_max_rel = 0.0;  // written as null when !has_lambda
   bool has_lambda = true;

@@ -73,6 +73,10 @@ TEST(ClosedLoop, Fig3TorqueNominalHoldsTheEndEffector) {
   EXPECT_LE(*s.yaw_settle_time_s, 5.0);
   EXPECT_NEAR(s.yaw_final_deg, 50.0, 1.0);
   EXPECT_LT(s.lambda_offdiag_max_rel, 1e-9);
+  // The step stays inside the joint position and velocity limits (the simulator would stop or
+  // flag it).
+  EXPECT_EQ(s.position_limit_active_steps, 0);
+  EXPECT_EQ(s.velocity_limit_exceeded_steps, 0);
 
   const RobotModel model = loadUrdf(defaultUrdfPath());
   HierarchicalController controller(model, loadControllerGains(defaultControllerGainsPath()),

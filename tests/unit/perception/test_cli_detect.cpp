@@ -2,6 +2,8 @@
 // non-zero exit when any failed, T_C_tag with a camera and tag size.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -91,6 +93,18 @@ TEST(CliDetect, JsonLinesWithTagPosesAndErrorLines) {
   EXPECT_EQ(run(visp + " --decimate 0 --json").exit_code, 1);
   EXPECT_EQ(run(visp + " --tag-size 0.05 --json").exit_code, 1);  // needs --camera
   EXPECT_EQ(run(visp + " --refine-edges sometimes --json").exit_code, 1);
+  EXPECT_EQ(run(visp + " --refine-corners maybe --json").exit_code, 1);
+  // --refine-corners on: the sub-pixel line fit moves id 8's corner off libapriltag's raw one,
+  // but by far less than a pixel (on renders it halves the error to the true projection).
+  const CliRun refined = run(visp + " --decimate 1 --refine-corners on --json");
+  ASSERT_EQ(refined.exit_code, 0);
+  ASSERT_EQ(refined.lines.size(), 1u);
+  const auto& d8 = refined.lines[0]["detections"][0];
+  ASSERT_EQ(d8["id"], 8);
+  const double du = d8["corners"][0][0].get<double>() - (245.347 - 0.5);
+  const double dv = d8["corners"][0][1].get<double>() - (51.611 - 0.5);
+  EXPECT_GT(std::hypot(du, dv), 1e-3) << "refinement changed nothing";
+  EXPECT_LT(std::hypot(du, dv), 0.5);
   // A camera of another size than the image: an error line, not a wrong pose.
   const CliRun mismatch = run(visp + " --camera " + std::string(SAMFOV_SOURCE_DIR) +
                               "/calib/cam0.yaml --tag-size 0.05 --json");
