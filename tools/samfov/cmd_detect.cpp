@@ -18,6 +18,7 @@
 #include "samfov/perception/camera_mount.hpp"
 #include "samfov/perception/hole_detector.hpp"
 #include "samfov/perception/image_io.hpp"
+#include "samfov/perception/tag_corner_refinement.hpp"
 #include "samfov/perception/tag_pose.hpp"
 
 namespace samfov::cli {
@@ -185,6 +186,10 @@ int runDetect(DetectOptions opt) {
     }
   }
   AprilTagDetector detector(opt.params);
+  // With a camera, the corner refinement fits the tag edges in undistorted pixels, where they
+  // are straight.
+  if (camera && opt.params.refine_corners)
+    detector.setLensUndistortion(lensUndistortionOf(*camera));
   int failures = 0;
   for (const std::string& path : opt.images) {
     nlohmann::ordered_json line;
