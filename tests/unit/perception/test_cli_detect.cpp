@@ -3,43 +3,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include <nlohmann/json.hpp>
-
-#include <cstdio>
 #include <fstream>
-#include <sstream>
 
+#include "cli_run.hpp"
 #include "samfov/core/rotation.hpp"
 #include "samfov/perception/camera_io.hpp"
 #include "synthetic_scene.hpp"
 
 namespace {
 
-const std::string kBinary = std::string(SAMFOV_BINARY_DIR) + "/bin/samfov";
 const std::string kData = std::string(SAMFOV_SOURCE_DIR) + "/datasets/third_party/";
 
-struct CliRun {
-  int exit_code;
-  std::vector<nlohmann::json> lines;
-};
+using samfov::test::CliRun;
 
 CliRun run(const std::string& args) {
-  const std::string command = kBinary + " detect " + args + " 2>/dev/null";
-  FILE* pipe = popen(command.c_str(), "r");
-  CliRun out{-1, {}};
-  if (pipe == nullptr) return out;
-  std::string text;
-  char buffer[4096];
-  while (std::fgets(buffer, sizeof(buffer), pipe) != nullptr) text += buffer;
-  const int status = pclose(pipe);
-  out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty()) out.lines.push_back(nlohmann::json::parse(line));
-  }
-  return out;
+  return samfov::test::runSamfov("detect " + args, "cli_detect");
 }
 
 TEST(CliDetect, JsonLinesWithTagPosesAndErrorLines) {
