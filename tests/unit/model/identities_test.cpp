@@ -248,11 +248,12 @@ TEST_F(UrdfChainFixture, ForwardKinematicsComposesTheUrdfOrigins) {
 }
 
 TEST_F(IdentitiesTest, ToolTipAtZeroIsStraightBelowTheSuspension) {
-  // At q = 0 the arm hangs straight: the tip lies on the yaw axis, 1.6 - 0.15 - 0.11 - 0.2005 -
-  // 0.2 - 0.2 - 0.2 - 0.19 - 0.078 - 0.12 = 0.1515 m above the floor, tool z pointing down.
+  // At q = 0 the arm hangs straight below its mount, 0.15 m off the yaw axis: the tip is at
+  // x = -0.15 m, 1.6 - 0.30 - 0.11 - 0.2005 - 0.2 - 0.2 - 0.2 - 0.19 - 0.078 - 0.12 = 0.0015 m
+  // above the floor, tool z pointing down.
   forwardKinematics(model, data, VectorN::Zero());
   const Eigen::Isometry3d T_W_E = framePose(model, data, model.ee_frame);
-  EXPECT_LT((T_W_E.translation() - Eigen::Vector3d(0, 0, 0.1515)).norm(), 1e-9);
+  EXPECT_LT((T_W_E.translation() - Eigen::Vector3d(-0.15, 0, 0.0015)).norm(), 1e-9);
   EXPECT_LT((T_W_E.linear().col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-9);
   // Yawing the base turns the whole arm about W's z axis.
   VectorN q = VectorN::Zero();
@@ -298,11 +299,13 @@ TEST_F(IdentitiesTest, LumpedInertiaKeepsTheTotalMass) {
   // Moving bodies: platform 25 + cam0 0.3 + arm base 2.0 + 5 x 2.35 + 1.1 + 0.25 + peg 0.159 +
   // cam1 0.08 kg.
   EXPECT_NEAR(model.totalMass(), 25.0 + 0.3 + 2.0 + 5 * 2.35 + 1.1 + 0.25 + 0.159 + 0.08, 1e-12);
-  // Yaw inertia at q = 0 (everything on the axis except cam0, the link COM offsets and the
-  // links' own inertia about the vertical): M(0, 0) must at least contain the platform's izz.
+  // Yaw inertia at q = 0: the platform's izz plus, by the parallel-axis theorem, at least the
+  // hanging arm's mass at 0.15 m from the axis (the rest: cam0, the link COM offsets and the
+  // links' own inertia about the vertical).
+  const double arm_mass = model.totalMass() - 25.0 - 0.3;
   const MatrixN M = massMatrix(VectorN::Zero());
-  EXPECT_GT(M(0, 0), 4.0);
-  EXPECT_LT(M(0, 0), 4.5);
+  EXPECT_GT(M(0, 0), 4.0 + arm_mass * 0.15 * 0.15);
+  EXPECT_LT(M(0, 0), 4.0 + arm_mass * 0.15 * 0.15 + 0.3);
 }
 
 }  // namespace
