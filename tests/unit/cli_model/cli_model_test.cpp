@@ -2,6 +2,7 @@
 // report lists the tree, and bad input gives one error line and a non-zero exit.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -25,9 +26,9 @@ struct RunResult {
 
 /// Runs the samfov binary with `args` (shell syntax) and captures stdout, stderr and the exit code.
 RunResult runSamfov(const std::string& args) {
-  static int counter = 0;
-  const std::string err_path =
-      ::testing::TempDir() + "samfov_cli_model_" + std::to_string(counter++) + ".err";
+  static int counter = 0;  // with the pid: ctest runs each TEST as its own process, in parallel
+  const std::string err_path = ::testing::TempDir() + "samfov_cli_model_" +
+                               std::to_string(getpid()) + "_" + std::to_string(counter++) + ".err";
   const std::string command =
       std::string(SAMFOV_BINARY_DIR) + "/bin/samfov " + args + " 2>" + err_path;
   RunResult result;

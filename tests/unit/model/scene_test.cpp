@@ -1,5 +1,6 @@
 // Scene loader: the default scene, and errors that name the file and the field.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -27,9 +28,9 @@ std::string replaceOnce(std::string text, const std::string& from, const std::st
 
 /// Writes `text` to a temporary scene file, loads it and returns the error message.
 std::string sceneError(const std::string& text, std::string* path_out) {
-  static int counter = 0;
-  const std::string path =
-      ::testing::TempDir() + "samfov_scene_" + std::to_string(counter++) + ".yaml";
+  static int counter = 0;  // with the pid: ctest runs each TEST as its own process, in parallel
+  const std::string path = ::testing::TempDir() + "samfov_scene_" + std::to_string(getpid()) + "_" +
+                           std::to_string(counter++) + ".yaml";
   {
     std::ofstream out(path);
     out << text;

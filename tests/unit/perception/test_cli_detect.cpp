@@ -16,8 +16,11 @@ const std::string kData = std::string(SAMFOV_SOURCE_DIR) + "/datasets/third_part
 
 using samfov::test::CliRun;
 
+// stderr goes to a file named after the test: ctest runs the tests as parallel processes.
 CliRun run(const std::string& args) {
-  return samfov::test::runSamfov("detect " + args, "cli_detect");
+  return samfov::test::runSamfov(
+      "detect " + args,
+      std::string("cli_detect_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
 }
 
 TEST(CliDetect, JsonLinesWithTagPosesAndErrorLines) {

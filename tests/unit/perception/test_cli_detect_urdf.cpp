@@ -18,8 +18,11 @@ namespace {
 
 using samfov::test::CliRun;
 
+// stderr goes to a file named after the test: ctest runs the tests as parallel processes.
 CliRun runDetect(const std::string& args) {
-  return samfov::test::runSamfov("detect " + args, "perception_cli_urdf");
+  return samfov::test::runSamfov(
+      "detect " + args, std::string("perception_cli_urdf_") +
+                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
 }
 
 /// The default URDF with the origin of joint `base_yaw` (world -> platform) raised by dz.
