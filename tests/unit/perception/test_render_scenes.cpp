@@ -1,7 +1,9 @@
-// Perception on images of src/samfov/render (EGL/GLES3), whose true projections are known:
-// tag corners in OpenCV's convention, multi-tag box pose and hole at 1.2 m with cam0 1280x960,
-// occlusion by the arm reported instead of a wrong pose.
+// Perception on images of src/samfov/render (EGL/GLES3), whose true poses are known: multi-tag
+// box pose and hole at 1.2 m with cam0 1280x960, occlusion by the arm reported instead of a wrong
+// pose (the tag corners themselves: test_render_tag_corners.cpp).
 #include <gtest/gtest.h>
+
+#include "rendered_views.hpp"
 
 #include "samfov/core/rotation.hpp"
 #include "samfov/model/inverse_kinematics.hpp"
@@ -16,29 +18,9 @@
 namespace samfov {
 namespace {
 
-CameraModel cam0() {
-  return loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml");
-}
-
-GrayImageView viewOf(const RenderResult& r) { return {r.gray.data(), r.width, r.height, r.width}; }
-
-/// Camera pose in W at `range` from the box origin, `elevation` above its top face, azimuth.
-Eigen::Isometry3d cameraAround(const Scene& scene, double range, double elevation_deg,
-                               double azimuth_deg) {
-  const double el = elevation_deg * M_PI / 180, az = azimuth_deg * M_PI / 180;
-  const Eigen::Vector3d target = scene.T_W_O.translation();
-  const Eigen::Vector3d p =
-      target + range * Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
-                                       std::sin(el));
-  const Eigen::Vector3d z = (target - p).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = z.cross(x);
-  T.linear().col(2) = z;
-  T.translation() = p;
-  return T;
-}
+using test::cam0;
+using test::cameraAround;
+using test::viewOf;
 
 TEST(RenderedScenes, BoxPoseAndHoleAt1200mmFromCam0) {
   const RobotModel model = loadUrdf(defaultUrdfPath());
