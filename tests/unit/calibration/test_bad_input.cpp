@@ -8,6 +8,7 @@
 #include "samfov/calibration/calibration_report.hpp"
 #include "samfov/calibration/robot_poses.hpp"
 #include "samfov/core/error.hpp"
+#include "temp_dir.hpp"
 #include "visp_data.hpp"
 
 namespace samfov {
@@ -15,13 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string tempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("samfov_calib_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+using test::tempDir;
 
 void writeText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 

@@ -10,19 +10,14 @@
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
+#include "temp_dir.hpp"
 
 namespace samfov {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string tempDir(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("samfov_calib_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+using test::tempDir;
 
 TEST(CalibrationOutput, IntrinsicsYamlAndReportReadBack) {
   const std::string dir = tempDir("out");

@@ -27,22 +27,28 @@ inline const RobotModel& samModel() {
   return model;
 }
 
+/// models/sam.urdf with the lwr_mount joint's origin xyz replaced by `xyz` (whatever the default
+/// mount is), loaded as `name`.
+inline RobotModel samModelWithMount(const std::string& xyz, const std::string& name) {
+  std::ifstream file(defaultUrdfPath());
+  std::stringstream text;
+  text << file.rdbuf();
+  std::string xml = text.str();
+  const std::string key = "<origin xyz=\"";
+  const std::size_t joint = xml.find("<joint name=\"lwr_mount\"");
+  const std::size_t origin = joint == std::string::npos ? joint : xml.find(key, joint);
+  if (origin == std::string::npos) throw std::runtime_error("lwr_mount origin not found");
+  const std::size_t begin = origin + key.size();
+  xml.replace(begin, xml.find('"', begin) - begin, xyz);
+  return loadUrdfString(xml, name);
+}
+
 /// A second SAM geometry: the arm mounted 0.3 m off the yaw axis on the other side and 0.15 m
 /// below the platform (models/sam.urdf: 0.15 m off, 0.30 m below), so the decoupling tests do not
 /// hold for one mount only. Any off-axis mount couples the yaw to the tool tip
 /// (J1 M^-1 e_0 != 0); a coaxial one would not.
 inline const RobotModel& offsetMountModel() {
-  static const RobotModel model = [] {
-    std::ifstream file(defaultUrdfPath());
-    std::stringstream text;
-    text << file.rdbuf();
-    std::string xml = text.str();
-    const std::string mount = "<origin xyz=\"-0.15 0 -0.30\" rpy=\"3.14159265358979 0 0\"/>";
-    const std::size_t at = xml.find(mount);
-    if (at == std::string::npos) throw std::runtime_error("lwr_mount origin not found in URDF");
-    xml.replace(at, mount.size(), "<origin xyz=\"0.3 0 -0.15\" rpy=\"3.14159265358979 0 0\"/>");
-    return loadUrdfString(xml, "sam_offset_mount.urdf");
-  }();
+  static const RobotModel model = samModelWithMount("0.3 0 -0.15", "sam_offset_mount.urdf");
   return model;
 }
 

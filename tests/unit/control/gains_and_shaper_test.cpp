@@ -3,9 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 
 #include "control_test_util.hpp"
@@ -119,19 +116,7 @@ TEST(Shaper, RetargetingMidFlightIsContinuous) {
 // SAM with the arm hung ON the yaw axis (0.15 m below the platform), whatever mount the default
 // URDF has: there the yaw and A1 axes are collinear and "A1 turns back by the yaw" is exact.
 const RobotModel& coaxialMountModel() {
-  static const RobotModel model = [] {
-    std::ifstream file(defaultUrdfPath());
-    std::stringstream text;
-    text << file.rdbuf();
-    std::string xml = text.str();
-    const std::string key = "<origin xyz=\"";
-    const std::size_t joint = xml.find("<joint name=\"lwr_mount\"");
-    const std::size_t origin = joint == std::string::npos ? joint : xml.find(key, joint);
-    if (origin == std::string::npos) throw std::runtime_error("lwr_mount origin not found");
-    const std::size_t begin = origin + key.size();
-    xml.replace(begin, xml.find('"', begin) - begin, "0 0 -0.15");
-    return loadUrdfString(xml, "sam_coaxial_mount.urdf");
-  }();
+  static const RobotModel model = test::samModelWithMount("0 0 -0.15", "sam_coaxial_mount.urdf");
   return model;
 }
 
