@@ -1,0 +1,164 @@
+#include "samfov/fov/arm_predictor.hpp"
+
+#include <cmath>
+
+#include "samfov/model/dynamics.hpp"
+#include "samfov/model/kinematics.hpp"
+
+namespace samfov::fov {
+namespace {
+
+/// Body-frame pose error [p; theta-u] of `target` seen from `current` (linear first).
+Vector6 bodyPoseError(const Eigen::Isometry3d& T_W_current, const Eigen::Isometry3d& T_W_target) {
+  const Eigen::Isometry3d T = T_W_current.inverse() * T_W_target;
+  Vector6 e;
+  e.head<3>() = T.translation();
+  const Eigen::AngleAxisd aa(T.linear());
+  e.tail<3>() = aa.angle() * aa.axis();
+  return e;
+}
+
+}  // namespace
+
+const char* toString(PredictionStatus status) {
+  switch (status) {
+    case PredictionStatus::kOk:
+      return "ok";
+    case PredictionStatus::kJointLimit:
+      return "joint_limit";
+    case PredictionStatus::kDegenerate:
+      return "degenerate";
+    case PredictionStatus::kNotConverged:
+      return "not_converged";
+    case PredictionStatus::kNonFinite:
+      return "non_finite";
+  }
+  return "unknown";
+}
+
+ArmPredictor::ArmPredictor(const RobotModel& model, const ArmPredictorOptions& options)
+    : model_(model), options_(options) {
+  for (int i = 0; i < kDof; ++i) {
+    lower_[i] = model.bodies[i].limits.lower + options.limit_margin_rad;
+    upper_[i] = model.bodies[i].limits.upper - options.limit_margin_rad;
+  }
+}
+
+void ArmPredictor::reset(const VectorN& q_start) noexcept {
+  q_start_ = q_start;
+  forwardKinematics(model_, data_, q_start);
+  T_W_E_held_ = framePose(model_, data_, model_.ee_frame);
+}
+
+bool ArmPredictor::weightingInverse(const VectorN& q, MatrixN* W_inv) noexcept {
+  MatrixN M = computeMassMatrix(model_, data_, q);
+  if (options_.admittance_weighting) {
+    // M_a = blkdiag(M_adm, M_m): the admittance decouples the base from the arm (21)-(22).
+    M.row(0).setZero();
+    M.col(0).setZero();
+    M(0, 0) = options_.admittance_inertia;
+  }
+  const Eigen::LLT<MatrixN> llt(M);
+  if (llt.info() != Eigen::Success) return false;
+  *W_inv = llt.solve(MatrixN::Identity());
+  return W_inv->allFinite();
+}
+
+bool ArmPredictor::flowDirection(const VectorN& q, VectorN* dq_dpsi) noexcept {
+  MatrixN W_inv;
+  if (!weightingInverse(q, &W_inv)) return false;
+  forwardKinematics(model_, data_, q);
+  Matrix6N J1;
+  frameBodyJacobian(model_, data_, model_.ee_frame, J1);
+  // d = (I - J1^{M+} J1) W^-1 e_0, with J1^{M+} = W^-1 J1^T (J1 W^-1 J1^T)^-1 (7).
+  const Matrix6 A = J1 * W_inv * J1.transpose();
+  const Eigen::LDLT<Matrix6> ldlt(A);
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return false;
+  const VectorN w0 = W_inv.col(0);
+  const VectorN d = w0 - W_inv * J1.transpose() * ldlt.solve(J1 * w0);
+  // d[0] = e_0^T d > 0 for a positive-definite W (a projected energy); a tiny value means
+  // the base cannot turn without the tool.
+  if (!(d[0] > 1e-9 * W_inv(0, 0))) return false;
+  *dq_dpsi = d / d[0];
+  return dq_dpsi->allFinite();
+}
+
+bool ArmPredictor::correct(VectorN& q, double* position_error, double* rotation_error) noexcept {
+  constexpr int kMaxIterations = 6;
+  Matrix6N J1;
+  for (int it = 0;; ++it) {
+    forwardKinematics(model_, data_, q);
+    const Vector6 e = bodyPoseError(framePose(model_, data_, model_.ee_frame), T_W_E_held_);
+    *position_error = e.head<3>().norm();
+    *rotation_error = e.tail<3>().norm();
+    if (*position_error < 1e-13 && *rotation_error < 1e-13) return true;
+    if (it >= options_.corrector_iterations &&
+        (it == kMaxIterations || (*position_error < 1e-10 && *rotation_error < 1e-10)))
+      return true;
+    frameBodyJacobian(model_, data_, model_.ee_frame, J1);
+    // The yaw is the parameter, not a correction: weight with the arm block of M_w alone
+    // (M_aa^-1, zero coupling to the base) and drop the base column, so dq[0] = 0 exactly.
+    MatrixN M = computeMassMatrix(model_, data_, q);
+    M.row(0).setZero();
+    M.col(0).setZero();
+    M(0, 0) = 1.0;
+    const Eigen::LLT<MatrixN> llt(M);
+    if (llt.info() != Eigen::Success) return false;
+    const MatrixN W_inv = llt.solve(MatrixN::Identity());
+    J1.col(0).setZero();
+    const Eigen::LDLT<Matrix6> ldlt(J1 * W_inv * J1.transpose());
+    if (ldlt.info() != Eigen::Success) return false;
+    q += W_inv * J1.transpose() * ldlt.solve(e);
+  }
+}
+
+ArmPrediction ArmPredictor::predictFrom(const VectorN& q_from, double psi) noexcept {
+  ArmPrediction out;
+  out.q = q_from;
+  if (!q_from.allFinite() || !std::isfinite(psi)) return out;
+  const double span = psi - q_from[0];
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil(std::abs(span) / options_.max_step_rad)));
+  const double h = span / steps;
+  VectorN q = q_from;
+  VectorN k1, k2, k3, k4;
+  for (int s = 0; s < steps && span != 0.0; ++s) {
+    if (!flowDirection(q, &k1) || !flowDirection(q + 0.5 * h * k1, &k2) ||
+        !flowDirection(q + 0.5 * h * k2, &k3) || !flowDirection(q + h * k3, &k4)) {
+      out.status = PredictionStatus::kDegenerate;
+      out.q = q;
+      return out;
+    }
+    q += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    q[0] = q_from[0] + (s + 1) * h;  // exact in the parameter
+    if (!correct(q, &out.tool_position_error_m, &out.tool_rotation_error_rad)) {
+      out.status = PredictionStatus::kDegenerate;
+      out.q = q;
+      return out;
+    }
+    if (!q.allFinite()) {
+      out.status = PredictionStatus::kNonFinite;
+      return out;
+    }
+    for (int i = 1; i < kDof; ++i) {
+      if (q[i] < lower_[i] || q[i] > upper_[i]) {
+        out.status = PredictionStatus::kJointLimit;
+        out.q = q;
+        return out;
+      }
+    }
+  }
+  if (span == 0.0 && !correct(q, &out.tool_position_error_m, &out.tool_rotation_error_rad)) {
+    out.status = PredictionStatus::kDegenerate;
+    return out;
+  }
+  out.q = q;
+  out.status = (out.tool_position_error_m < 1e-6 && out.tool_rotation_error_rad < 1e-5)
+                   ? PredictionStatus::kOk
+                   : PredictionStatus::kNotConverged;
+  if (psi < model_.bodies[0].limits.lower || psi > model_.bodies[0].limits.upper)
+    out.status = PredictionStatus::kJointLimit;
+  return out;
+}
+
+}  // namespace samfov::fov
