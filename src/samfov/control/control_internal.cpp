@@ -72,4 +72,56 @@ VectorN safeTorque(const RobotModel& model, RobotData& data, const RobotState& s
   return tau;
 }
 
+PlatformImu ImuTiltFilter::update(const PlatformImu& measured, double period_s,
+                                  double time_constant_s) {
+  if (!measured.valid || !std::isfinite(measured.roll) || !std::isfinite(measured.pitch) ||
+      !std::isfinite(measured.roll_rate) || !std::isfinite(measured.pitch_rate)) {
+    initialized_ = false;
+    return measured;
+  }
+  if (!initialized_ || !(time_constant_s > 0.0)) {
+    roll_ = measured.roll;
+    pitch_ = measured.pitch;
+    initialized_ = true;
+  } else {
+    const double alpha = time_constant_s / (time_constant_s + period_s);
+    roll_ = alpha * (roll_ + period_s * measured.roll_rate) + (1.0 - alpha) * measured.roll;
+    pitch_ = alpha * (pitch_ + period_s * measured.pitch_rate) + (1.0 - alpha) * measured.pitch;
+  }
+  PlatformImu out = measured;
+  out.roll = roll_;
+  out.pitch = pitch_;
+  return out;
+}
+
+Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p_W_S) {
+  const Eigen::Matrix3d R_W_S = (Eigen::AngleAxisd(imu.roll, Eigen::Vector3d::UnitX()) *
+                                 Eigen::AngleAxisd(imu.pitch, Eigen::Vector3d::UnitY()))
+                                    .toRotationMatrix();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R_W_S;
+  T.translation() = p_W_S - R_W_S * p_W_S;
+  return T;
+}
+
+TaskReferences referencesInSuspensionFrame(const TaskReferences& in_W, const PlatformImu& imu,
+                                           const Eigen::Vector3d& p_W_S) {
+  if (!imu.valid) return in_W;
+  TaskReferences out = in_W;
+  const Eigen::Isometry3d T_W_S = tiltTransform(imu, p_W_S);
+  out.T_W_Ed = T_W_S.inverse() * in_W.T_W_Ed;
+  // Angular velocity of S in W for R = Rx(roll) Ry(pitch): roll_rate x + pitch_rate Rx y; in S.
+  const Eigen::Vector3d w_W =
+      imu.roll_rate * Eigen::Vector3d::UnitX() +
+      imu.pitch_rate *
+          (Eigen::AngleAxisd(imu.roll, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitY());
+  const Eigen::Vector3d w_S = T_W_S.linear().transpose() * w_W;
+  // A W-fixed point moves in S with -w_S x (p - p_S); its frame turns with -w_S.
+  const Eigen::Matrix3d R_S_Ed = out.T_W_Ed.linear();
+  const Eigen::Vector3d r_S = out.T_W_Ed.translation() - p_W_S;
+  out.V_d.head<3>() += R_S_Ed.transpose() * (-w_S.cross(r_S));
+  out.V_d.tail<3>() += R_S_Ed.transpose() * (-w_S);
+  return out;
+}
+
 }  // namespace samfov::control_internal

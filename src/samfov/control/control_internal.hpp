@@ -38,10 +38,36 @@ inline bool priorityScales(const VectorN& fixed, const VectorN (&tau_task)[3],
 /// Price: a stalled base (qd_b = 0 while tau_b != 0) no longer bounds qd_b,des at tau_b / D_adm;
 /// the inner loop's saturation (anti-windup resets qd_b,des to qd_b) and the base's URDF rate
 /// limit (the clamp in step()) bound it instead.
+/// With AdmittanceDamping::kCommandedRate it is the paper's (21) as written,
+/// M_adm qdd_b,des + D_adm qd_b,des = tau_b: passive as an admittance and bounded
+/// (|qd_b,des| <= |tau_b| / D_adm) on a stalled base, but the inner loop's lag reaches the tool.
 inline double admittanceAcceleration(const AdmittanceGains& gains, double tau_b,
-                                     double measured_rate) {
-  return (tau_b - gains.damping * measured_rate) / gains.inertia;
+                                     double measured_rate, double commanded_rate) {
+  const double rate =
+      gains.damping_on == AdmittanceDamping::kMeasuredRate ? measured_rate : commanded_rate;
+  return (tau_b - gains.damping * rate) / gains.inertia;
 }
+
+/// Complementary filter of the IMU's roll and pitch (PlatformGains::imu_filter_time_s).
+class ImuTiltFilter {
+ public:
+  void reset() { initialized_ = false; }
+  /// One period; returns the filtered IMU (rates passed through). Invalid input passes through.
+  PlatformImu update(const PlatformImu& measured, double period_s, double time_constant_s);
+
+ private:
+  bool initialized_ = false;
+  double roll_ = 0.0, pitch_ = 0.0;
+};
+
+/// The platform's tilt (PlatformGains): T_W_S = rotation R_W_S = Rx(roll) Ry(pitch) about p_W_S.
+Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p_W_S);
+
+/// References given in W, expressed in the model's untilted suspension frame S (T_S_Ed =
+/// T_W_S^-1 T_W_Ed), with the twist of a W-fixed frame seen from the rotating S added to V_d.
+/// Returns the input unchanged without a valid IMU.
+TaskReferences referencesInSuspensionFrame(const TaskReferences& in_W, const PlatformImu& imu,
+                                           const Eigen::Vector3d& p_W_S);
 
 /// Clips joint by joint to [-limits, limits]; returns true if any joint was clipped.
 bool clipToLimits(const VectorN& limits, VectorN& tau);

@@ -13,13 +13,16 @@ struct EeTaskGains {
   /// Translational stiffness, diagonal in the desired frame Ed's axes, N/m.
   Eigen::Vector3d K_P = Eigen::Vector3d::Constant(1000.0);
   /// Rotational stiffness, diagonal in Ed's axes, Nm/rad (m = -K_O sin(theta) axis for small K).
-  Eigen::Vector3d K_O = Eigen::Vector3d::Constant(60.0);
-  /// Damping of the body-twist error [v; w] (linear first, E axes): N s/m, N m s/rad. Chosen
-  /// from the closed-loop poles of Lambda_1 at the default bent configuration (diag Lambda_1 ~
-  /// 10.8, 4.1, 5.0 kg; 0.15, 0.39, 7.4e-4 kg m^2): every mode damped (zeta >= 0.45) and the
-  /// fastest pole ~ -1000/s, so a 1 kHz loop stays stable. The tiny inertia about the peg axis
-  /// needs the small z-rotation damping; 4 Nms/rad there would put a pole at -5500/s.
-  Vector6 K_D = (Vector6() << 120.0, 90.0, 100.0, 6.0, 8.0, 0.3).finished();
+  /// About the peg axis (z) the inertia is tiny (7.4e-4 kg m^2): 25 keeps that mode stable up to 3
+  /// periods of delay (tools/delay_margin.py; 60 would allow only 2).
+  Eigen::Vector3d K_O = Eigen::Vector3d(60.0, 60.0, 25.0);
+  /// Damping of the body-twist error [v; w] (linear first, E axes): N s/m, N m s/rad. Chosen with
+  /// tools/delay_margin.py: the sampled closed loop Lambda_1 x'' = -K x - D x' at the default bent
+  /// pose (full 6x6 Lambda_1, its x-ry and y-rx coupling included) with the force applied 0..6
+  /// periods late, zero-order held. These gains keep it stable up to 3 periods of delay, and at
+  /// 1 period for K_D scaled by 0.35..2; the old [120, 90, 100, 6, 8, 0.3] was unstable with
+  /// 1 period (rho 1.018; the 500 Hz A5 chatter) and only half of it was stable.
+  Vector6 K_D = (Vector6() << 80.0, 60.0, 66.0, 1.5, 2.0, 0.12).finished();
   /// Use the tracking feed-forward Lambda_1 Vdot_ref + mu_11 V_ref (Dietrich & Ott 2020).
   bool feedforward = true;
 };
@@ -41,11 +44,53 @@ struct ElbowTaskGains {
   double limit_stiffness = 50.0;                  // Nm/rad
 };
 
-/// Velocity-controlled base: the admittance (21) M_adm qdd_b,des + D_adm qd_b = tau_b, damping on
-/// the measured rate qd_b (why: control_internal::admittanceAcceleration).
+/// Which rate the admittance's damping acts on.
+enum class AdmittanceDamping {
+  kMeasuredRate,   // M_adm qdd_b,des + D_adm qd_b = tau_b (the measured rate; our default)
+  kCommandedRate,  // M_adm qdd_b,des + D_adm qd_b,des = tau_b (the paper's (21) as written)
+};
+
+/// Velocity-controlled base: the admittance (21) turns tau_b into the yaw-rate reference
+/// qd_b,des (why the default damps the measured rate: control_internal::admittanceAcceleration).
 struct AdmittanceGains {
   double inertia = 7.2;   // M_adm, kg m^2 (paper)
   double damping = 64.0;  // D_adm, kg m^2/s (paper)
+  AdmittanceDamping damping_on = AdmittanceDamping::kMeasuredRate;
+};
+
+/// Model-error compensation beyond the paper: a momentum-based disturbance observer (De Luca &
+/// Mattone 2003; Haddadin et al. 2017), r = K_I (M qd - int(tau + C^T qd - g + r) dt - p_0),
+/// with the controller's own M, C, g; r estimates tau_d in M qdd + C qd + g = tau + tau_d (the
+/// gravity and friction model error, the cable torsion) as a first-order low-pass of bandwidth
+/// K_I. The controllers add -clip(r, +-limit). Row 0 (the base) is observed only with a torque
+/// base. In contact (TaskReferences::contact) the estimate is frozen at its free-motion value,
+/// so contact forces reach the tool as the impedance intends.
+struct ObserverGains {
+  bool enabled = true;
+  /// K_I, 1/s (the estimate's bandwidth): 200 removes most of the LWR-like Coulomb friction's
+  /// effect on the tool during the Fig. 3 step (25: 0.9 mm, 100: 0.76 mm, 200: 0.46 mm, 500:
+  /// 0.52 mm); the qd noise it passes grows with it.
+  double gain = 200.0;
+  /// Per-joint bound of the compensation, Nm: above the model error it is meant for (10 % mass
+  /// and 1 cm COM shifts, joint friction, cable torsion), far below the effort limits.
+  VectorN limit_Nm = (VectorN() << 10.0, 10.0, 12.0, 8.0, 8.0, 4.0, 3.0, 2.0).finished();
+  /// Control periods between a command and the measurement of the period it acted in (command
+  /// plus measurement latency): the torque paired with the momentum change.
+  int delay_periods = 1;
+};
+
+/// The platform's IMU (a suspended platform tilts): with use_imu the controllers express the
+/// references (given in W) in their model's untilted suspension frame S, tilting them about the
+/// suspension point p_W_S by the measured roll and pitch (with the tilt rate's twist as
+/// feed-forward), and turn gravity into S, so the tool is held in W. Without it the tool is held
+/// in the tilted platform's frame (the paper's assumption).
+struct PlatformGains {
+  bool use_imu = true;
+  /// Complementary filter of the IMU's tilt: the rate is integrated and the angle pulls the
+  /// estimate back with this time constant, s (0: the raw angle). The pendulum swings at ~0.4 Hz;
+  /// the raw angle's noise (0.01 deg at ~2.5 m from S) would shake the reference by ~0.4 mm.
+  double imu_filter_time_s = 0.2;
+  Eigen::Vector3d p_W_S = Eigen::Vector3d(0.0, 0.0, 2.6);  // suspension point, m
 };
 
 /// Safety: the fallback, singularity handling and torque limits.
@@ -82,6 +127,8 @@ struct ControllerGains {
   AdmittanceGains admittance;
   SafetyGains safety;
   ShaperGains shaper;
+  ObserverGains observer;
+  PlatformGains platform;
 };
 
 }  // namespace samfov

@@ -59,7 +59,8 @@ std::string list(const double* values, int n) {
 ControllerGains readControllerGains(const yaml::Node& node, const ControllerGains& base) {
   ControllerGains g = base;
   if (!node.isMap()) node.fail("expected a map of gain sections");
-  node.requireOnlyKeys({"ee", "yaw", "elbow", "admittance", "safety", "shaper"});
+  node.requireOnlyKeys(
+      {"ee", "yaw", "elbow", "admittance", "safety", "shaper", "observer", "platform"});
   if (node.has("ee")) {
     const yaml::Node ee = node["ee"];
     ee.requireOnlyKeys({"K_P", "K_O", "K_D", "feedforward"});
@@ -85,9 +86,39 @@ ControllerGains readControllerGains(const yaml::Node& node, const ControllerGain
   }
   if (node.has("admittance")) {
     const yaml::Node adm = node["admittance"];
-    adm.requireOnlyKeys({"M", "D"});
+    adm.requireOnlyKeys({"M", "D", "damping_on"});
     g.admittance.inertia = positive(adm, "M", g.admittance.inertia);
     g.admittance.damping = nonNegative(adm, "D", g.admittance.damping);
+    if (adm.has("damping_on")) {
+      const std::string on = adm["damping_on"].asString();
+      if (on == "measured_rate") {
+        g.admittance.damping_on = AdmittanceDamping::kMeasuredRate;
+      } else if (on == "commanded_rate") {
+        g.admittance.damping_on = AdmittanceDamping::kCommandedRate;
+      } else {
+        adm["damping_on"].fail("expected 'measured_rate' or 'commanded_rate', got '" + on + "'");
+      }
+    }
+  }
+  if (node.has("observer")) {
+    const yaml::Node ob = node["observer"];
+    ob.requireOnlyKeys({"enabled", "gain", "limit_Nm", "delay_periods"});
+    g.observer.enabled = ob.getBool("enabled", g.observer.enabled);
+    g.observer.gain = positive(ob, "gain", g.observer.gain);
+    g.observer.limit_Nm = diagonal<kDof>(ob, "limit_Nm", g.observer.limit_Nm);
+    if (ob.has("delay_periods")) {
+      const int delay = ob["delay_periods"].asInt();
+      if (delay < 0 || delay > 16) ob["delay_periods"].fail("expected an integer in [0, 16]");
+      g.observer.delay_periods = delay;
+    }
+  }
+  if (node.has("platform")) {
+    const yaml::Node pl = node["platform"];
+    pl.requireOnlyKeys({"use_imu", "imu_filter_time_s", "suspension_point_m"});
+    g.platform.use_imu = pl.getBool("use_imu", g.platform.use_imu);
+    g.platform.imu_filter_time_s =
+        nonNegative(pl, "imu_filter_time_s", g.platform.imu_filter_time_s);
+    if (pl.has("suspension_point_m")) g.platform.p_W_S = pl["suspension_point_m"].asVector3();
   }
   if (node.has("safety")) {
     const yaml::Node s = node["safety"];
@@ -145,6 +176,10 @@ std::string controllerGainsToYaml(const ControllerGains& g) {
       << "admittance:\n"
       << "  M: " << g.admittance.inertia << "\n"
       << "  D: " << g.admittance.damping << "\n"
+      << "  damping_on: "
+      << (g.admittance.damping_on == AdmittanceDamping::kMeasuredRate ? "measured_rate"
+                                                                      : "commanded_rate")
+      << "\n"
       << "safety:\n"
       << "  safe_damping: " << list(g.safety.safe_damping.data(), kDof) << "\n"
       << "  rank_loss_threshold: " << g.safety.rank_loss_threshold << "\n"
@@ -155,7 +190,16 @@ std::string controllerGainsToYaml(const ControllerGains& g) {
       << "  max_rate_deg_s: " << g.shaper.max_rate / kDegToRad << "\n"
       << "  max_accel_deg_s2: " << g.shaper.max_accel / kDegToRad << "\n"
       << "  min_duration_s: " << g.shaper.min_duration << "\n"
-      << "  joint_limit_margin_deg: " << g.shaper.joint_limit_margin_rad / kDegToRad << "\n";
+      << "  joint_limit_margin_deg: " << g.shaper.joint_limit_margin_rad / kDegToRad << "\n"
+      << "observer:\n"
+      << "  enabled: " << (g.observer.enabled ? "true" : "false") << "\n"
+      << "  gain: " << g.observer.gain << "\n"
+      << "  limit_Nm: " << list(g.observer.limit_Nm.data(), kDof) << "\n"
+      << "  delay_periods: " << g.observer.delay_periods << "\n"
+      << "platform:\n"
+      << "  use_imu: " << (g.platform.use_imu ? "true" : "false") << "\n"
+      << "  imu_filter_time_s: " << g.platform.imu_filter_time_s << "\n"
+      << "  suspension_point_m: " << list(g.platform.p_W_S.data(), 3) << "\n";
   return out.str();
 }
 

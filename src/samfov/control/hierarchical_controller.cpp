@@ -50,19 +50,23 @@ HierarchicalWorkspace::HierarchicalWorkspace() {
 HierarchicalController::HierarchicalController(const RobotModel& model,
                                                const ControllerGains& gains, BaseMode mode,
                                                double period_s)
-    : model_(model), gains_(gains), mode_(mode), period_s_(period_s) {
+    : model_(model), gains_(gains), mode_(mode), period_s_(period_s), gravity_W_(model.gravity_W) {
   effort_limits_ = model_.effortLimits() * gains_.safety.effort_scale;
+  observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);
 }
 
 void HierarchicalController::setGains(const ControllerGains& gains) {
   gains_ = gains;
   effort_limits_ = model_.effortLimits() * gains_.safety.effort_scale;
+  observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);
 }
 
 void HierarchicalController::reset(const RobotState& state) {
   base_rate_des_ = std::isfinite(state.qd[0]) ? state.qd[0] : 0.0;
   ws_.base_rate_des = base_rate_des_;
   ws_.base_accel_des = 0.0;
+  observer_.reset();
+  imu_filter_.reset();
 }
 
 ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
@@ -208,14 +212,30 @@ ControlStatus HierarchicalController::computeDecoupling(const VectorN& q,
 }
 
 ControlStatus HierarchicalController::step(const RobotState& state,
-                                           const TaskReferences& references,
+                                           const TaskReferences& references_W,
                                            RobotCommand& command) noexcept {
   HierarchicalWorkspace& w = ws_;
-  if (!control_internal::referencesFinite(references) || !std::isfinite(state.time_s)) {
+  if (!control_internal::referencesFinite(references_W) || !std::isfinite(state.time_s)) {
     return safeCommand(state, ControlStatus::kSafeNonFiniteInput, command);
   }
+  // The model lives in the suspension frame S; with the IMU, the references and gravity are
+  // turned into it (PlatformGains).
+  const bool use_imu = gains_.platform.use_imu && state.imu.valid;
+  const PlatformImu imu =
+      use_imu ? imu_filter_.update(state.imu, period_s_, gains_.platform.imu_filter_time_s)
+              : state.imu;
+  const TaskReferences references = use_imu ? control_internal::referencesInSuspensionFrame(
+                                                  references_W, imu, gains_.platform.p_W_S)
+                                            : references_W;
+  model_.gravity_W =
+      use_imu
+          ? Eigen::Vector3d(
+                control_internal::tiltTransform(imu, gains_.platform.p_W_S).linear().transpose() *
+                gravity_W_)
+          : gravity_W_;
   const ControlStatus decoupling = computeDecoupling(state.q, state.qd);
   if (isSafeFallback(decoupling)) return safeCommand(state, decoupling, command);
+  w.tau_observer = -observer_.update(w.data.M, w.data.C, w.data.g, state.qd, references.contact);
   const VectorN& q = state.q;
   const VectorN& qd = state.qd;
   const bool velocity_base = mode_ == BaseMode::kVelocity;
@@ -306,14 +326,14 @@ ControlStatus HierarchicalController::step(const RobotState& state,
   const AdmittanceGains& adm = gains_.admittance;
   const double measured_rate = qd[0];
   const auto baseAccel = [&](double tau_b) {
-    return control_internal::admittanceAcceleration(adm, tau_b, measured_rate);
+    return control_internal::admittanceAcceleration(adm, tau_b, measured_rate, base_rate_des_);
   };
   const auto compensation = [&](double accel_des) {
     VectorN comp = w.data.M.col(0) * accel_des + w.data.C.col(0) * measured_rate;
     comp[0] = 0.0;
     return comp;
   };
-  VectorN tau_fixed = w.tau_gravity;
+  VectorN tau_fixed = w.tau_gravity + w.tau_observer;
   if (velocity_base) {
     if (state.base_rate_saturated) base_rate_des_ = qd[0];  // anti-windup
     // First estimate with the unscaled task torques; refined after the saturation below.
@@ -324,7 +344,7 @@ ControlStatus HierarchicalController::step(const RobotState& state,
   // ---- Priority saturation: scale task 3, then 2, then 1; clip joint by joint last.
   control_internal::priorityScales(tau_fixed, w.tau_task, effort_limits_, velocity_base ? 1 : 0,
                                    w.task_scale);
-  VectorN tau = w.tau_gravity;
+  VectorN tau = w.tau_gravity + w.tau_observer;
   for (int i = 0; i < 3; ++i) tau += w.task_scale[i] * w.tau_task[i];
   w.tau_comp.setZero();
   if (velocity_base) {
@@ -348,6 +368,7 @@ ControlStatus HierarchicalController::step(const RobotState& state,
   w.tau = tau;
   command.tau = tau;
   command.base_yaw_rate_ref = velocity_base ? base_rate_des_ : 0.0;
+  observer_.recordCommand(tau);
 
   ControlStatus status = decoupling;
   const bool scaled = w.task_scale[0] < 1.0 || w.task_scale[1] < 1.0 || w.task_scale[2] < 1.0;
@@ -373,6 +394,8 @@ ControlStatus HierarchicalController::safeCommand(const RobotState& state, Contr
   for (int i = 0; i < 3; ++i) w.task_scale[i] = 0.0;
   command.tau = tau;
   command.base_yaw_rate_ref = 0.0;
+  observer_.reset();
+  w.tau_observer.setZero();
   return why;
 }
 

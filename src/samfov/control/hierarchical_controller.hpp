@@ -10,8 +10,10 @@
 /// Real-time: step() is allocation-free, never throws and returns a ControlStatus. Everything
 /// else (construction, setGains, diagnostics) is non-real-time.
 
+#include "samfov/control/control_internal.hpp"
 #include "samfov/control/control_status.hpp"
 #include "samfov/control/controller_gains.hpp"
+#include "samfov/control/disturbance_observer.hpp"
 #include "samfov/control/robot_interface.hpp"
 #include "samfov/control/task_references.hpp"
 #include "samfov/model/robot_data.hpp"
@@ -56,13 +58,14 @@ struct HierarchicalWorkspace {
   /// Relative damping added to each task inverse (0 when well conditioned).
   double damping[3] = {0.0, 0.0, 0.0};
 
-  VectorN F_c = VectorN::Zero();          // stacked task forces F_c1 (6), F_c2, F_c3 (13)-(20)
-  VectorN nu_d = VectorN::Zero();         // desired decoupled velocities used by the damping terms
-  VectorN tau_gravity = VectorN::Zero();  // g (arm rows only in admittance mode)
-  VectorN tau_task[3];                    // Jbar_i^T (F_ci + sum_{j != i} mu_ij nu_j), unscaled
-  VectorN tau_mu = VectorN::Zero();       // (14), for logs
-  VectorN tau_comp = VectorN::Zero();     // admittance mode: M_mb qdd_b,des + C_mb qd_b (measured)
-  VectorN tau = VectorN::Zero();          // final command torque (after saturation)
+  VectorN F_c = VectorN::Zero();           // stacked task forces F_c1 (6), F_c2, F_c3 (13)-(20)
+  VectorN nu_d = VectorN::Zero();          // desired decoupled velocities used by the damping terms
+  VectorN tau_gravity = VectorN::Zero();   // g (arm rows only in admittance mode)
+  VectorN tau_task[3];                     // Jbar_i^T (F_ci + sum_{j != i} mu_ij nu_j), unscaled
+  VectorN tau_mu = VectorN::Zero();        // (14), for logs
+  VectorN tau_comp = VectorN::Zero();      // admittance mode: M_mb qdd_b,des + C_mb qd_b (measured)
+  VectorN tau_observer = VectorN::Zero();  // -r, the disturbance observer's compensation
+  VectorN tau = VectorN::Zero();           // final command torque (after saturation)
   /// Scale factors applied to the task torques by the priority saturation (1 = untouched).
   double task_scale[3] = {1.0, 1.0, 1.0};
 
@@ -102,6 +105,8 @@ class HierarchicalController {
   double period() const { return period_s_; }
   /// Current admittance state qd_b,des (rad/s).
   double admittanceRate() const { return base_rate_des_; }
+  /// The disturbance observer (ObserverGains); its estimate is what step() compensated.
+  const MomentumObserver& observer() const { return observer_; }
 
   /// Diagnostic (non-real-time, no allocation): Lambda = Jbar^-T M_w Jbar^-1 computed with an LU
   /// of the last step's Jbar, and max|off-diagonal block entry| / max|entry|. Eq. (11) says 0.
@@ -115,6 +120,9 @@ class HierarchicalController {
   ControllerGains gains_;
   BaseMode mode_;
   double period_s_;
+  Eigen::Vector3d gravity_W_;  // the model's gravity in W (turned into S with the IMU)
+  MomentumObserver observer_;
+  control_internal::ImuTiltFilter imu_filter_;
   VectorN effort_limits_;
   VectorN last_gravity_ = VectorN::Zero();
   double base_rate_des_ = 0.0;

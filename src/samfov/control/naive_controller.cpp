@@ -13,20 +13,24 @@ namespace samfov {
 
 NaiveController::NaiveController(const RobotModel& model, const ControllerGains& gains,
                                  BaseMode mode, double period_s)
-    : model_(model), gains_(gains), mode_(mode), period_s_(period_s) {
+    : model_(model), gains_(gains), mode_(mode), period_s_(period_s), gravity_W_(model.gravity_W) {
   effort_limits_ = model_.effortLimits() * gains_.safety.effort_scale;
+  observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);
 }
 
 void NaiveController::setGains(const ControllerGains& gains) {
   gains_ = gains;
   effort_limits_ = model_.effortLimits() * gains_.safety.effort_scale;
+  observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);
 }
 
 void NaiveController::reset(const RobotState& state) {
   base_rate_des_ = std::isfinite(state.qd[0]) ? state.qd[0] : 0.0;
+  observer_.reset();
+  imu_filter_.reset();
 }
 
-ControlStatus NaiveController::step(const RobotState& state, const TaskReferences& references,
+ControlStatus NaiveController::step(const RobotState& state, const TaskReferences& references_W,
                                     RobotCommand& command) noexcept {
   const bool velocity_base = mode_ == BaseMode::kVelocity;
   const auto safe = [&](ControlStatus why) {
@@ -40,21 +44,37 @@ ControlStatus NaiveController::step(const RobotState& state, const TaskReference
     tau_ = tau;
     command.tau = tau;
     command.base_yaw_rate_ref = 0.0;
+    observer_.reset();
     return why;
   };
   if (!state.q.allFinite() || !state.qd.allFinite() ||
-      !control_internal::referencesFinite(references)) {
+      !control_internal::referencesFinite(references_W)) {
     return safe(ControlStatus::kSafeNonFiniteInput);
   }
+  // The same IMU handling as the hierarchical controller (PlatformGains).
+  const bool use_imu = gains_.platform.use_imu && state.imu.valid;
+  const PlatformImu imu =
+      use_imu ? imu_filter_.update(state.imu, period_s_, gains_.platform.imu_filter_time_s)
+              : state.imu;
+  const TaskReferences references = use_imu ? control_internal::referencesInSuspensionFrame(
+                                                  references_W, imu, gains_.platform.p_W_S)
+                                            : references_W;
+  model_.gravity_W =
+      use_imu
+          ? Eigen::Vector3d(
+                control_internal::tiltTransform(imu, gains_.platform.p_W_S).linear().transpose() *
+                gravity_W_)
+          : gravity_W_;
   const VectorN& q = state.q;
   const VectorN& qd = state.qd;
-  forwardKinematics(model_, data_, q, qd);
+  computeAllTerms(model_, data_, q, qd);  // M, C for the observer, g, kinematics
   const Eigen::Isometry3d T_W_E = framePose(model_, data_, model_.ee_frame);
   Matrix6N J1;
   frameBodyJacobian(model_, data_, model_.ee_frame, J1);
   const Vector6 V1 = J1 * qd;
-  const VectorN g = computeGravity(model_, data_, q);
+  const VectorN g = data_.g;
   last_gravity_ = g;
+  const VectorN tau_observer = -observer_.update(data_.M, data_.C, data_.g, qd, references.contact);
 
   // The same tool-tip impedance (18), without inertia shaping or feed-forward.
   const EeTaskGains& ee = gains_.ee;
@@ -80,7 +100,7 @@ ControlStatus NaiveController::step(const RobotState& state, const TaskReference
   tau_tasks[1][0] = -gains_.yaw.K_O * yaw_error - gains_.yaw.K_D * (qd[0] - references.yaw_rate_d);
   tau_tasks[1][kElbowJoint] = -gains_.elbow.K_D * qd[kElbowJoint];
 
-  VectorN fixed = g;
+  VectorN fixed = g + tau_observer;
   if (velocity_base) fixed[0] = 0.0;
   double scales[2] = {1.0, 1.0};
   control_internal::priorityScales(fixed, tau_tasks, 2, effort_limits_, velocity_base ? 1 : 0,
@@ -91,8 +111,9 @@ ControlStatus NaiveController::step(const RobotState& state, const TaskReference
     const double tau_b = std::clamp(tau[0], -effort_limits_[0], effort_limits_[0]);
     tau[0] = tau_b;
     const AdmittanceGains& adm = gains_.admittance;
-    // The same admittance (21) as the hierarchical controller (damping on the measured rate).
-    base_rate_des_ += period_s_ * control_internal::admittanceAcceleration(adm, tau_b, qd[0]);
+    // The same admittance (21) as the hierarchical controller.
+    base_rate_des_ +=
+        period_s_ * control_internal::admittanceAcceleration(adm, tau_b, qd[0], base_rate_des_);
     const double rate_limit = model_.bodies[0].limits.velocity;
     if (rate_limit > 0.0) base_rate_des_ = std::clamp(base_rate_des_, -rate_limit, rate_limit);
   }
@@ -103,6 +124,7 @@ ControlStatus NaiveController::step(const RobotState& state, const TaskReference
   tau_ = tau;
   command.tau = tau;
   command.base_yaw_rate_ref = velocity_base ? base_rate_des_ : 0.0;
+  observer_.recordCommand(tau);
   if (clipped) return ControlStatus::kSaturatedClipped;
   if (scales[0] < 1.0 || scales[1] < 1.0) return ControlStatus::kSaturatedScaled;
   return ControlStatus::kOk;

@@ -5,9 +5,13 @@
 ///   tau = g + J1^T F_c1 + e_0 (-K_O,yaw (q0 - yaw_d) - K_D,yaw (qd0 - yaw_rate_d)) - e_3 K_D3 qd3.
 /// It exists to show why the hierarchy is needed (the yaw PD pushes the end effector).
 /// With a velocity-controlled base, tau[0] drives the same admittance (21), without tau_comp.
+/// It gets the same model-error compensation (the disturbance observer) and the same IMU
+/// handling as the hierarchical controller, so the comparison stays fair.
 
+#include "samfov/control/control_internal.hpp"
 #include "samfov/control/control_status.hpp"
 #include "samfov/control/controller_gains.hpp"
+#include "samfov/control/disturbance_observer.hpp"
 #include "samfov/control/robot_interface.hpp"
 #include "samfov/control/task_references.hpp"
 #include "samfov/model/robot_data.hpp"
@@ -31,12 +35,16 @@ class NaiveController {
   double admittanceRate() const { return base_rate_des_; }
   /// The last command torque.
   const VectorN& lastTorque() const { return tau_; }
+  const MomentumObserver& observer() const { return observer_; }
 
  private:
   RobotModel model_;
   ControllerGains gains_;
   BaseMode mode_;
   double period_s_;
+  Eigen::Vector3d gravity_W_;
+  MomentumObserver observer_;
+  control_internal::ImuTiltFilter imu_filter_;
   VectorN effort_limits_;
   VectorN last_gravity_ = VectorN::Zero();
   VectorN tau_ = VectorN::Zero();

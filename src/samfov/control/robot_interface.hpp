@@ -13,11 +13,20 @@ enum class BaseMode {
   kVelocity,  // an inner loop tracks base_yaw_rate_ref; tau[0] is ignored
 };
 
+/// The platform's IMU: the measured tilt of the yaw axis in W, R_W_S = Rx(roll) Ry(pitch) (the
+/// suspension's roll and pitch; the controller's model lives in the untilted suspension frame S).
+struct PlatformImu {
+  bool valid = false;  // false: no IMU (a platform fixed to the world, or the IMU not used)
+  double roll = 0.0, pitch = 0.0;            // rad
+  double roll_rate = 0.0, pitch_rate = 0.0;  // rad/s (d/dt of the angles)
+};
+
 struct RobotState {
   double time_s = 0.0;
   VectorN q = VectorN::Zero();       // measured (may carry sensor noise)
   VectorN qd = VectorN::Zero();      // measured
   bool base_rate_saturated = false;  // the base's inner velocity loop hit its torque limit
+  PlatformImu imu;                   // the platform's tilt, when the robot has an IMU
 };
 
 struct RobotCommand {

@@ -21,6 +21,9 @@ struct TaskReferences {
   double yaw_d = 0.0;
   double yaw_rate_d = 0.0;
   double yaw_accel_d = 0.0;
+  /// The tool is (expected to be) in contact: the disturbance observer's estimate is frozen, so
+  /// contact forces are not compensated away (ObserverGains).
+  bool contact = false;
 };
 
 /// References that hold the current tool-tip pose and base yaw at rest (non-real-time helper;

@@ -98,10 +98,12 @@ ControllerGains scenarioGains(const Scenario& scenario, const RunOptions& option
 }
 
 SimParams simParams(const Scenario& scenario) {
-  SimParams params;
+  SimParams params = scenario.truth;
   params.base_mode = scenario.mode;
-  params.q_noise_std_rad = scenario.noise.q_std_rad;
-  params.qd_noise_std_rad_s = scenario.noise.qd_std_rad_s;
+  if (scenario.noise.specified) {
+    params.q_noise_std_rad = scenario.noise.q_std_rad;
+    params.qd_noise_std_rad_s = scenario.noise.qd_std_rad_s;
+  }
   params.noise_seed = scenario.noise.seed;
   applyModelErrorFriction(scenario.model_error, params);
   if (scenario.sim.substeps) params.substeps = *scenario.sim.substeps;
@@ -137,10 +139,31 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   const RobotModel truth = loadUrdf(urdf);
   checkInitialState(scenario, truth);
   const RobotModel controller_model = perturbModel(truth, scenario.model_error);
-  const ControllerGains gains = scenarioGains(scenario, options, result.notes);
+  ControllerGains gains = scenarioGains(scenario, options, result.notes);
 
-  BulletSimulator sim(truth, simParams(scenario));
+  const SimParams sim_params = simParams(scenario);
+  BulletSimulator sim(truth, sim_params);
   sim.reset(scenario.initial_q);
+  // The suspension's geometry is known to the controller (the cable length is measured).
+  const bool suspended = sim_params.suspension.enabled;
+  if (suspended) gains.platform.p_W_S = sim.suspensionPoint();
+  // The loop's latency is a known property of the robot's interface (FRI): the observer pairs
+  // each momentum change with the torque that caused it, unless the scenario's gains say.
+  if (!(scenario.gains && scenario.gains->has("observer") &&
+        (*scenario.gains)["observer"].has("delay_periods"))) {
+    gains.observer.delay_periods =
+        sim_params.command_latency_periods + sim_params.measurement_latency_periods;
+  }
+  const auto tiltOf = [&](const PlatformTiltState& tilt) {
+    const Eigen::Matrix3d R_W_S = (Eigen::AngleAxisd(tilt.roll, Eigen::Vector3d::UnitX()) *
+                                   Eigen::AngleAxisd(tilt.pitch, Eigen::Vector3d::UnitY()))
+                                      .toRotationMatrix();
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R_W_S;
+    T.translation() = sim.suspensionPoint() - R_W_S * sim.suspensionPoint();
+    return T;
+  };
+  const auto trueTilt = [&]() { return tiltOf(sim.platformTilt()); };
   // The loop reaches the robot only through RobotInterface; the simulator's truth accessors are
   // used for the log and the metrics only.
   RobotInterface& robot = sim;
@@ -154,6 +177,16 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   // the truth's; perturbModel changes only inertial parameters).
   RobotData truth_data;
   TaskReferences references = holdCurrentReferences(truth, truth_data, scenario.initial_q);
+  // With the IMU the tool is held where the robot believes it is in W (the platform starts at
+  // its static tilt; the IMU's bias shifts the belief); without it, in the tilted platform's
+  // frame, as the paper assumes.
+  if (suspended && gains.platform.use_imu) {
+    const PlatformImu imu = robot.read().imu;
+    PlatformTiltState measured;
+    measured.roll = imu.roll;
+    measured.pitch = imu.pitch;
+    references.T_W_Ed = tiltOf(measured) * references.T_W_Ed;
+  }
   EeTrajectory ee_path(references.T_W_Ed);
   if (scenario.ee_target) {
     ee_path.plan(scenario.ee_target->T_W_target, scenario.ee_target->start_s,
@@ -223,7 +256,11 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     sample.qd = sim.trueQd();
     sample.tau = command.tau;
     forwardKinematics(truth, truth_data, sample.q);
-    const Eigen::Isometry3d T_W_E = framePose(truth, truth_data, truth.ee_frame);
+    const Eigen::Isometry3d T_W_E = suspended
+                                        ? trueTilt() * framePose(truth, truth_data, truth.ee_frame)
+                                        : framePose(truth, truth_data, truth.ee_frame);
+    sample.platform_roll = sim.platformTilt().roll;
+    sample.platform_pitch = sim.platformTilt().pitch;
     sample.p_W_E = T_W_E.translation();
     sample.q_W_E = Eigen::Quaterniond(T_W_E.linear());
     sample.p_W_Ed = references.T_W_Ed.translation();

@@ -30,6 +30,8 @@ std::vector<std::string> RunLogWriter::columns() {
   c.push_back("base_yaw_rate_ref [rad/s]");
   c.push_back("status [code]");
   c.push_back("lambda_offdiag_rel [-]");
+  c.push_back("platform_roll [rad]");
+  c.push_back("platform_pitch [rad]");
   return c;
 }
 
@@ -58,6 +60,8 @@ void RunLogWriter::add(const StepSample& s) {
   append(line, s.base_yaw_rate_ref);
   append(line, static_cast<double>(s.status));
   append(line, s.lambda_offdiag_rel);
+  append(line, s.platform_roll);
+  append(line, s.platform_pitch);
   line.push_back('\n');
   out_ << line;
   ++rows_;

@@ -57,6 +57,10 @@ void RunMetrics::add(const StepSample& s) {
   sum_.q_max = sum_.q_max.cwiseMax(s.q);
   sum_.qd_abs_max = sum_.qd_abs_max.cwiseMax(s.qd.cwiseAbs());
   sum_.lambda_offdiag_max_rel = std::max(sum_.lambda_offdiag_max_rel, s.lambda_offdiag_rel);
+  sum_.platform_roll_max_deg =
+      std::max(sum_.platform_roll_max_deg, std::abs(s.platform_roll) * kRadToDeg);
+  sum_.platform_pitch_max_deg =
+      std::max(sum_.platform_pitch_max_deg, std::abs(s.platform_pitch) * kRadToDeg);
 
   const double pos_err = (s.p_W_E - s.p_W_Ed).norm();
   const double rot_err = rotationDeviationDeg(s.q_W_E, s.q_W_Ed);
@@ -74,7 +78,16 @@ void RunMetrics::add(const StepSample& s) {
       sum_.ee_pos_dev_static_m = pos_err;
       sum_.ee_rot_dev_static_deg = rot_err;
       sum_.ee_pos_dev_static_max_m = std::max(sum_.ee_pos_dev_static_max_m, pos_err);
+      roll_step_ = s.platform_roll;
+      pitch_step_ = s.platform_pitch;
     }
+    // Every step of the first hour (3.6e6 samples at most), then every 10th.
+    if (after_step_count_++ < 3600000 || after_step_count_ % 10 == 0) {
+      trajectory_.push_back({s.q[0], s.p_W_E});
+    }
+    sum_.platform_tilt_change_max_deg = std::max(
+        sum_.platform_tilt_change_max_deg,
+        std::hypot(s.platform_roll - roll_step_, s.platform_pitch - pitch_step_) * kRadToDeg);
     const double pos_dev = (s.p_W_E - p_step_).norm();
     const double rot_dev = rotationDeviationDeg(s.q_W_E, q_step_);
     sum_.ee_pos_dev_max_m = std::max(sum_.ee_pos_dev_max_m, pos_dev);
@@ -133,6 +146,19 @@ RunSummary RunMetrics::summary(double wall_time_s) const {
     out.yaw_settle_time_s = std::max(0.0, *t_entered_band_ - config_.yaw_step_at_s);
   }
   if (t_10_ && t_90_) out.yaw_rise_time_s = *t_90_ - *t_10_;
+  if (!trajectory_.empty()) {
+    const TrajectoryPoint& first = trajectory_.front();
+    const TrajectoryPoint& final = trajectory_.back();
+    const double yaw_span = final.yaw - first.yaw;
+    out.ee_pos_coupling_max_m = 0.0;
+    for (const TrajectoryPoint& point : trajectory_) {
+      const double progress = std::abs(yaw_span) > 1e-9
+                                  ? std::clamp((point.yaw - first.yaw) / yaw_span, 0.0, 1.0)
+                                  : 0.0;
+      const Eigen::Vector3d p_qs = first.p + progress * (final.p - first.p);
+      out.ee_pos_coupling_max_m = std::max(out.ee_pos_coupling_max_m, (point.p - p_qs).norm());
+    }
+  }
   return out;
 }
 
@@ -176,6 +202,10 @@ void writeSummaryJson(const std::string& path, const RunSummary& s,
     counts[status_name ? status_name(code) : std::to_string(code)] = count;
   }
   j["status_counts"] = counts;
+  j["ee_pos_coupling_max_m"] = jsonNumber(s.ee_pos_coupling_max_m);
+  j["platform_roll_max_deg"] = jsonNumber(s.platform_roll_max_deg);
+  j["platform_pitch_max_deg"] = jsonNumber(s.platform_pitch_max_deg);
+  j["platform_tilt_change_max_deg"] = jsonNumber(s.platform_tilt_change_max_deg);
   j["lambda_offdiag_max_rel"] =
       s.has_lambda ? jsonNumber(s.lambda_offdiag_max_rel) : nlohmann::json(nullptr);
 

@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "samfov/mission/step_sample.hpp"
 
@@ -66,6 +67,18 @@ struct RunSummary {
   std::map<int, long> status_counts;
   double lambda_offdiag_max_rel = 0.0;  // written as null when !has_lambda
   bool has_lambda = true;
+  /// The coupling deviation: the tool tip's transient motion caused by the base motion, with
+  /// the quasi-static shift of a model error taken out. The quasi-static prediction moves from
+  /// the pose at the step to the final pose in proportion to the yaw's progress,
+  /// p_qs(t) = p_step + s(t) (p_final - p_step), s = (yaw - yaw_step) / (yaw_final - yaw_step)
+  /// clamped to [0, 1]; ee_pos_coupling_max_m = max |p - p_qs| after the step. The *total*
+  /// deviation is ee_pos_dev_max_m.
+  double ee_pos_coupling_max_m = 0.0;
+  /// Peak |roll|, |pitch| of the suspended platform over the run, deg; and their peak change
+  /// from the step on (what the base motion caused).
+  double platform_roll_max_deg = 0.0;
+  double platform_pitch_max_deg = 0.0;
+  double platform_tilt_change_max_deg = 0.0;
 };
 
 class RunMetrics {
@@ -90,6 +103,14 @@ class RunMetrics {
   long count_ = 0;
   double prev_yaw_des_ = 0.0, prev_t_ = 0.0;
   StepSample last_;
+  // After the step: (yaw, p) every trajectory_stride_ steps, for the coupling metric.
+  struct TrajectoryPoint {
+    double yaw;
+    Eigen::Vector3d p;
+  };
+  std::vector<TrajectoryPoint> trajectory_;
+  long after_step_count_ = 0;
+  double roll_step_ = 0.0, pitch_step_ = 0.0;
 };
 
 /// Rotation angle between two orientations, deg.

@@ -149,6 +149,7 @@ Scenario parseScenario(const yaml::Node& root) {
   }
 
   if (root.has("noise")) {
+    s.noise.specified = true;
     const yaml::Node noise = root["noise"];
     noise.requireOnlyKeys({"q_std_rad", "qd_std_rad_s", "seed"});
     s.noise.q_std_rad = nonNegative(noise, 0.0, "q_std_rad");
@@ -158,7 +159,14 @@ Scenario parseScenario(const yaml::Node& root) {
 
   if (root.has("sim")) {
     const yaml::Node sim = root["sim"];
-    sim.requireOnlyKeys({"substeps", "base_rate_gain_Nms", "base_torque_limit_Nm", "link_damping"});
+    sim.requireOnlyKeys({"ideal", "substeps", "base_rate_gain_Nms", "base_torque_limit_Nm",
+                         "link_damping", "control_period_s", "command_latency_periods",
+                         "measurement_latency_periods", "coulomb_friction_Nm",
+                         "viscous_friction_Nms", "q_quantum_rad", "base_torque_lag_s",
+                         "elastic_joints", "platform", "imu"});
+    s.sim.ideal = sim.getBool("ideal", false);
+    SimParams& t = s.truth;
+    if (s.sim.ideal) t = SimParams();
     if (sim.has("substeps")) {
       s.sim.substeps = sim["substeps"].asInt();
       if (*s.sim.substeps < 1 || *s.sim.substeps > 1000) {
@@ -172,6 +180,83 @@ Scenario parseScenario(const yaml::Node& root) {
       s.sim.base_torque_limit_Nm = positive(sim, 0.0, "base_torque_limit_Nm");
     }
     if (sim.has("link_damping")) s.sim.link_damping = nonNegative(sim, 0.0, "link_damping");
+    t.dt_s = positive(sim, t.dt_s, "control_period_s");
+    if (t.dt_s > 0.01) sim["control_period_s"].fail("expected at most 0.01 s");
+    const auto latency = [&](const char* key, int fallback) {
+      if (!sim.has(key)) return fallback;
+      const int value = sim[key].asInt();
+      if (value < 0 || value > 32) sim[key].fail("expected an integer in [0, 32]");
+      return value;
+    };
+    t.command_latency_periods = latency("command_latency_periods", t.command_latency_periods);
+    t.measurement_latency_periods =
+        latency("measurement_latency_periods", t.measurement_latency_periods);
+    // Arm friction: one number for every arm joint, or 7 (A1..A6).
+    const auto armVector = [&](const yaml::Node& parent, const char* key, VectorN& out) {
+      if (!parent.has(key)) return;
+      const yaml::Node node = parent[key];
+      std::vector<double> values;
+      if (node.isSequence()) {
+        values = node.asDoubles(7);
+      } else {
+        values.assign(7, node.asDouble());
+      }
+      for (int i = 0; i < 7; ++i) {
+        if (values[static_cast<std::size_t>(i)] < 0.0) node.fail("expected numbers >= 0");
+        out[i + 1] = values[static_cast<std::size_t>(i)];
+      }
+    };
+    armVector(sim, "coulomb_friction_Nm", t.coulomb_friction_Nm);
+    armVector(sim, "viscous_friction_Nms", t.viscous_friction_Nms);
+    t.q_quantum_rad = nonNegative(sim, t.q_quantum_rad, "q_quantum_rad");
+    t.base_torque_lag_s = nonNegative(sim, t.base_torque_lag_s, "base_torque_lag_s");
+    if (sim.has("elastic_joints")) {
+      const yaml::Node e = sim["elastic_joints"];
+      e.requireOnlyKeys({"enabled", "stiffness_Nm_rad", "torque_bandwidth_hz",
+                         "torque_damping_ratio", "intrinsic_damping_Nms"});
+      t.elastic.enabled = e.getBool("enabled", true);
+      if (e.has("stiffness_Nm_rad")) {
+        VectorN k = VectorN::Zero();
+        k.tail<7>() = t.elastic.stiffness_Nm_rad;
+        armVector(e, "stiffness_Nm_rad", k);
+        if ((k.tail<7>().array() <= 0.0).any()) e["stiffness_Nm_rad"].fail("expected numbers > 0");
+        t.elastic.stiffness_Nm_rad = k.tail<7>();
+      }
+      t.elastic.torque_bandwidth_hz =
+          positive(e, t.elastic.torque_bandwidth_hz, "torque_bandwidth_hz");
+      t.elastic.torque_damping_ratio =
+          nonNegative(e, t.elastic.torque_damping_ratio, "torque_damping_ratio");
+      t.elastic.intrinsic_damping_Nms =
+          nonNegative(e, t.elastic.intrinsic_damping_Nms, "intrinsic_damping_Nms");
+    }
+    if (sim.has("platform")) {
+      const yaml::Node pl = sim["platform"];
+      pl.requireOnlyKeys({"suspended", "cable_length_m", "torsion_stiffness_Nm_rad",
+                          "torsion_damping_Nms", "damper_stiffness_Nm_rad", "damper_damping_Nms",
+                          "damper_force_limit_N"});
+      SimParams::Suspension& c = t.suspension;
+      c.enabled = pl.getBool("suspended", c.enabled);
+      c.cable_length_m = positive(pl, c.cable_length_m, "cable_length_m");
+      c.torsion_stiffness_Nm_rad =
+          nonNegative(pl, c.torsion_stiffness_Nm_rad, "torsion_stiffness_Nm_rad");
+      c.torsion_damping_Nms = nonNegative(pl, c.torsion_damping_Nms, "torsion_damping_Nms");
+      c.damper_stiffness_Nm_rad =
+          nonNegative(pl, c.damper_stiffness_Nm_rad, "damper_stiffness_Nm_rad");
+      c.damper_damping_Nms = nonNegative(pl, c.damper_damping_Nms, "damper_damping_Nms");
+      c.damper_force_limit_N = nonNegative(pl, c.damper_force_limit_N, "damper_force_limit_N");
+    }
+    if (sim.has("imu")) {
+      const yaml::Node imu = sim["imu"];
+      imu.requireOnlyKeys({"tilt_noise_std_deg", "tilt_bias_deg", "rate_noise_std_deg_s", "seed"});
+      t.imu_tilt_noise_std_rad =
+          nonNegative(imu, t.imu_tilt_noise_std_rad / kDegToRad, "tilt_noise_std_deg") * kDegToRad;
+      t.imu_tilt_bias_rad =
+          nonNegative(imu, t.imu_tilt_bias_rad / kDegToRad, "tilt_bias_deg") * kDegToRad;
+      t.imu_rate_noise_std_rad_s =
+          nonNegative(imu, t.imu_rate_noise_std_rad_s / kDegToRad, "rate_noise_std_deg_s") *
+          kDegToRad;
+      t.imu_seed = seedValue(imu, t.imu_seed, "seed");
+    }
   }
 
   if (root.has("log_decimation")) {

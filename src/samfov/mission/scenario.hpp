@@ -12,6 +12,7 @@
 #include "samfov/core/types.hpp"
 #include "samfov/core/yaml_util.hpp"
 #include "samfov/model/model_error.hpp"
+#include "samfov/sim/bullet_simulator.hpp"
 
 namespace samfov::mission {
 
@@ -31,14 +32,21 @@ struct NoiseSpec {
   double q_std_rad = 0.0;
   double qd_std_rad_s = 0.0;
   std::uint64_t seed = 1;
+  /// The scenario has a `noise` key; otherwise the truth's own noise (SimParams) applies:
+  /// realisticSimParams()' qd noise, or none with `sim: {ideal: true}`.
+  bool specified = false;
 };
 
-/// Overrides of the simulator's defaults (samfov/sim/bullet_simulator.hpp, SimParams).
+/// Overrides of the simulator's defaults (samfov/sim/bullet_simulator.hpp, SimParams). The
+/// other `sim:` keys (latency, friction, platform, IMU, ...) land in Scenario::truth.
 struct SimOverrides {
   std::optional<int> substeps;
   std::optional<double> base_rate_gain_Nms;
   std::optional<double> base_torque_limit_Nm;
   std::optional<double> link_damping;  // Bullet's linear and angular link damping
+  /// `sim: {ideal: true}`: the idealised loop of SimParams' defaults (no latency, friction,
+  /// quantisation, suspension or noise), which reproduces the figures before issue 10.
+  bool ideal = false;
 };
 
 /// `ee_target: {xyz: [m], rpy_deg: [deg], start_s: 0, duration_s: 2}` (world frame).
@@ -73,6 +81,9 @@ struct Scenario {
   ModelError model_error;
   NoiseSpec noise;
   SimOverrides sim;
+  /// The truth's parameters before the overrides above, model-error friction and noise:
+  /// realisticSimParams() with the scenario's `sim:` keys, or SimParams() with `ideal: true`.
+  SimParams truth = realisticSimParams();
   int log_decimation = 10;  // one log.csv row every this many 1 kHz control steps
 
   static VectorN defaultInitialQ();

@@ -22,6 +22,8 @@ struct StepSample {
   double base_yaw_rate_ref = 0.0;   // rad/s sent to the base's inner loop (admittance mode)
   int status = 0;                   // controller status code (see summary.json status_names)
   double lambda_offdiag_rel = 0.0;  // max |off-diagonal block of Lambda| / max |Lambda|
+  double platform_roll = 0.0;       // true tilt of the suspended platform, rad (0 if fixed)
+  double platform_pitch = 0.0;      // rad
   bool finite = true;               // every number of the step was finite
 };
 

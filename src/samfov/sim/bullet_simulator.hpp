@@ -12,6 +12,12 @@
 /// and Coulomb friction acts as a velocity constraint (a btMultiBodyJointMotor with target
 /// velocity 0 and force bound `coulomb`), so sticking is exact and does not chatter.
 /// Bullet integrates semi-implicit (symplectic) Euler: qd += h qdd(q, qd); q += h qd.
+///
+/// SimParams' defaults are the idealised loop (no latency, no friction, rigid joints, the base a
+/// revolute joint fixed to the world), on which the model identities are tested;
+/// realisticSimParams() is the truth every scenario runs on unless it says `sim: {ideal: true}`:
+/// FRI-like command latency, LWR-like joint friction, encoder quantisation, velocity noise and the
+/// cable-suspended platform with its IMU (datasets/scenarios/README.md).
 
 #include <cstdint>
 #include <memory>
@@ -73,9 +79,90 @@ struct SimParams {
   double q_noise_std_rad = 0.0;
   double qd_noise_std_rad_s = 0.0;
   std::uint64_t noise_seed = 0;
+
+  /// Loop latency, in control periods, as a delay line inside the RobotInterface. A command
+  /// written at period k acts during period k + command_latency_periods (KUKA FRI: at least 1);
+  /// until the first command is due, the first command written acts (the robot was held before
+  /// the run). read() at period k returns the measurement (q, qd, IMU) sampled at period
+  /// k - measurement_latency_periods (its time_s stays the current time). At most 32 each.
+  int command_latency_periods = 0;
+  int measurement_latency_periods = 0;
+  /// Encoder quantisation of the measured q, rad (0: none): q_meas = quantum * round(q / quantum).
+  double q_quantum_rad = 0.0;
+
+  /// Propeller torque lag of the base's inner velocity loop (BaseMode::kVelocity): the loop's
+  /// torque reaches the base through a first-order lag of this time constant, s (0: none), so
+  /// the closed rate loop is second order.
+  double base_torque_lag_s = 0.0;
+
+  /// Series-elastic arm joints (off by default): the LWR4+ is a flexible-joint robot with an
+  /// inner joint-torque loop. Per arm joint, the link sees tau_j = K delta + D_j delta_dot of the
+  /// deflection delta = theta - q, and the torque loop (apparent motor inertia B = K / omega^2)
+  /// gives  delta_dd = omega^2 (tau_cmd / K - delta) - 2 zeta omega delta_d - q_dd:
+  /// with the link clamped, tau_j follows tau_cmd as a second-order low-pass of bandwidth omega.
+  struct ElasticJoints {
+    bool enabled = false;
+    /// Joint stiffness K per arm joint (A1, A2, E1, A3, A4, A5, A6), Nm/rad. Assumed values of
+    /// the order published for the DLR LWR III / KUKA LWR4+ (harmonic drive plus torque sensor).
+    Eigen::Matrix<double, 7, 1> stiffness_Nm_rad =
+        (Eigen::Matrix<double, 7, 1>() << 15000, 15000, 10000, 10000, 6000, 3000, 3000).finished();
+    double torque_bandwidth_hz = 80.0;   // omega / 2 pi of the clamped-link torque loop
+    double torque_damping_ratio = 0.7;   // zeta
+    double intrinsic_damping_Nms = 2.0;  // D_j, the joint's own damping of the deflection
+  } elastic;
+
+  /// The cable-suspended platform (off in SimParams, on in realisticSimParams()). The platform
+  /// hangs from a suspension point S = yaw-joint origin + cable_length_m along the yaw axis,
+  /// through a universal joint (roll about W x, then pitch about the rolled y; the yaw joint
+  /// turns about the tilted cable axis, R_W_B = Rx(roll) Ry(pitch) Rz(yaw)). The cables twist:
+  /// tau_yaw -= torsion_stiffness (yaw - yaw at reset()) + torsion_damping yaw_rate. An
+  /// oscillation-damping controller (the platform's propellers, as the paper assumes) pushes the
+  /// platform horizontally: tau_roll/pitch = clip(-K angle - D rate, +-force_limit * cable_length),
+  /// from the true tilt. reset() starts the platform at the static tilt of its configuration.
+  struct Suspension {
+    bool enabled = false;
+    double cable_length_m = 1.0;            // S to the yaw-joint origin (assumed for SAM)
+    double torsion_stiffness_Nm_rad = 2.0;  // cable twist about the yaw axis (assumed)
+    double torsion_damping_Nms = 0.5;
+    double damper_stiffness_Nm_rad = 300.0;  // the propellers' levelling term
+    double damper_damping_Nms = 300.0;       // the oscillation damping
+    double damper_force_limit_N = 40.0;      // horizontal propeller force per axis
+  } suspension;
+
+  /// The platform's IMU (only with the suspension): measured roll and pitch (the suspension
+  /// angles) and their rates, each with white Gaussian noise per control period and a constant
+  /// bias per axis (+-tilt_bias_rad, signs drawn from imu_seed). Subject to the measurement
+  /// latency.
+  double imu_tilt_noise_std_rad = 0.0;
+  double imu_tilt_bias_rad = 0.0;
+  double imu_rate_noise_std_rad_s = 0.0;
+  std::uint64_t imu_seed = 7;
 };
 
-/// Copies ModelError's truth friction (Coulomb, viscous) onto the arm joints q[1..7] of params.
+/// The realistic truth, documented value by value:
+///   command_latency_periods 1 (FRI's one cycle), measurement_latency_periods 0;
+///   joint friction (arm): Coulomb lwrCoulombFrictionNm(), viscous lwrViscousFrictionNms();
+///   q_quantum_rad 2 pi / 2^20 (a 20-bit encoder turn); qd noise 2e-3 rad/s (the LWR's filtered
+///   velocity, about 0.1 deg/s);
+///   suspension on (SimParams::Suspension defaults); IMU noise 0.01 deg, bias 0.02 deg, rate
+///   noise 0.05 deg/s (a calibrated industrial MEMS unit);
+///   base_torque_lag_s 0.02 (propeller spin-up); elastic joints off (optional).
+SimParams realisticSimParams();
+/// LWR-like joint friction, A1..A6 (joints q[1..7]): the residual friction the joint-torque loop
+/// does not hide, Nm: 0.8, 0.8, 0.5, 0.5, 0.3, 0.2, 0.2 (assumed magnitudes, of the order of the
+/// identified LWR4+ values of Jubien et al. 2014, scaled by joint size). Index 0 (base) is 0.
+VectorN lwrCoulombFrictionNm();
+/// LWR-like viscous friction, Nm s/rad: 1.0, 1.0, 0.6, 0.6, 0.3, 0.2, 0.2 on q[1..7].
+VectorN lwrViscousFrictionNms();
+
+/// Roll and pitch of the suspended platform (the suspension angles) and their rates.
+struct PlatformTiltState {
+  double roll = 0.0, pitch = 0.0;            // rad
+  double roll_rate = 0.0, pitch_rate = 0.0;  // rad/s
+};
+
+/// Adds ModelError's truth friction (Coulomb, viscous) to the arm joints q[1..7] of params
+/// (on top of what params already has, e.g. realisticSimParams()' LWR friction).
 void applyModelErrorFriction(const ModelError& error, SimParams& params);
 
 class BulletSimulator final : public RobotInterface {
@@ -89,7 +176,8 @@ class BulletSimulator final : public RobotInterface {
 
   BaseMode baseMode() const override;
   double period() const override;
-  /// Measured state: the true state plus this period's noise sample (idempotent within a period).
+  /// Measured state: the true state (delayed by measurement_latency_periods, quantised) plus this
+  /// period's noise sample, and the IMU's tilt when suspended (idempotent within a period).
   RobotState read() override;
   /// Stores the command for the next advance(). Non-finite entries are replaced by 0 and counted.
   void write(const RobotCommand& command) override;
@@ -104,12 +192,24 @@ class BulletSimulator final : public RobotInterface {
   /// Contact points (penetration <= 0) between any two colliders after the last substep.
   int contactCount() const;
 
-  /// Sets the true state, time 0, zero command, and re-seeds the noise.
+  /// Sets the true state, time 0, zero command, and re-seeds the noise. With the suspension, the
+  /// platform starts at rest at the static tilt of q0 and the cables are untwisted at q0[0].
   void reset(const VectorN& q0, const VectorN& qd0 = VectorN::Zero());
+
+  /// True roll/pitch of the suspended platform (zero when not suspended).
+  PlatformTiltState platformTilt() const;
+  /// The suspension point S in W (the yaw joint's origin without suspension).
+  Eigen::Vector3d suspensionPoint() const;
+  /// A force f_W (N, world axes) on body `body` at the point p_body (body frame), applied in
+  /// every substep until changed (tests: a contact force on the tool). Zero clears it.
+  void setExternalForce(int body, const Eigen::Vector3d& f_W, const Eigen::Vector3d& p_body);
+  /// Joint torques of the elastic joints tau_j (arm rows; zero when rigid).
+  const VectorN& elasticJointTorque() const;
 
   const VectorN& trueQ() const;
   const VectorN& trueQd() const;
-  /// True pose T_W_body of body i (its joint frame), read back from Bullet's link transform.
+  /// True pose T_W_body of body i (its joint frame), read back from Bullet's link transform
+  /// (with the suspension, the tilt included).
   Eigen::Isometry3d trueBodyPose(int body) const;
   double time() const;
   /// Joint torques applied in the last substep (after clipping, incl. the base loop's torque and

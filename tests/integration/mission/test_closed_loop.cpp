@@ -1,5 +1,9 @@
 // Closed-loop integration tests of the issue's "What the results must show": the shipped Fig. 3
-// and Fig. 4 scenarios, the naive baseline, the model-error variants and a 60 s run.
+// and Fig. 4 scenarios on the realistic truth (1 period of command latency, LWR-like friction,
+// encoder quantisation, velocity noise, the cable-suspended platform with its IMU) and, as
+// identities of the idealised loop, their `_ideal` variants; the naive baseline, the model-error
+// variants and a 60 s run. Bounds sit a few times above the figures measured on this machine
+// (quoted), or at the issue's target where that is tighter.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
@@ -27,14 +31,15 @@ RunResult run(const std::string& name, const RunOptions& options = RunOptions{})
 
 void report(const std::string& name, const RunSummary& s) {
   std::printf(
-      "[figures] %-30s ee_pos_dev_max %.4g mm  ee_rot_dev_max %.4g deg  static %.4g mm / %.4g "
-      "deg  ee_pos_err_max %.4g mm  settle %s s  rise %s s  yaw_accel_peak %.4g deg/s^2  "
-      "lambda %.3g  RTF %.1f\n",
-      name.c_str(), s.ee_pos_dev_max_m * 1e3, s.ee_rot_dev_max_deg, s.ee_pos_dev_static_m * 1e3,
-      s.ee_rot_dev_static_deg, s.ee_pos_err_max_m * 1e3,
+      "[figures] %-30s ee_pos_dev_max %.4g mm  coupling %.4g mm  ee_rot_dev_max %.4g deg  static "
+      "%.4g mm / %.4g deg  ee_pos_err_max %.4g mm  settle %s s  rise %s s  yaw_accel_peak %.4g "
+      "deg/s^2  roll/pitch max %.3f/%.3f deg  lambda %.3g  RTF %.1f\n",
+      name.c_str(), s.ee_pos_dev_max_m * 1e3, s.ee_pos_coupling_max_m * 1e3, s.ee_rot_dev_max_deg,
+      s.ee_pos_dev_static_m * 1e3, s.ee_rot_dev_static_deg, s.ee_pos_err_max_m * 1e3,
       s.yaw_settle_time_s ? std::to_string(*s.yaw_settle_time_s).c_str() : "none",
       s.yaw_rise_time_s ? std::to_string(*s.yaw_rise_time_s).c_str() : "none",
-      s.yaw_accel_peak_deg_s2, s.lambda_offdiag_max_rel, s.real_time_factor);
+      s.yaw_accel_peak_deg_s2, s.platform_roll_max_deg, s.platform_pitch_max_deg,
+      s.lambda_offdiag_max_rel, s.real_time_factor);
   ::testing::Test::RecordProperty(name + "_ee_pos_dev_max_m", std::to_string(s.ee_pos_dev_max_m));
   ::testing::Test::RecordProperty(name + "_ee_rot_dev_max_deg",
                                   std::to_string(s.ee_rot_dev_max_deg));
@@ -48,8 +53,10 @@ long safeSteps(const RunSummary& s) {
   return n;
 }
 
-// Paper Fig. 3: nominal model, torque base, 50 deg step. The EE stays within 1 mm and 0.1 deg of
-// its held pose, the yaw settles within 5 s, and Lambda stays block diagonal along the run.
+// Paper Fig. 3 on the realistic truth (the regression test of 1 period of delay with noise):
+// nominal model, torque base, 50 deg step. The EE stays within 1 mm and 0.1 deg of its pose at
+// the step (measured 0.44 mm, 0.086 deg), the yaw settles within 5 s (3.75 s), the platform's
+// roll and pitch stay under 1 deg (0.90, 0.54), and Lambda stays block diagonal along the run.
 TEST(ClosedLoop, Fig3TorqueNominalHoldsTheEndEffector) {
   // Independent check of (11) at states along the run: Lambda = (Jbar M^-1 Jbar^T)^-1 with M
   // from our own CRBA, not the controller's workspace.
@@ -65,10 +72,12 @@ TEST(ClosedLoop, Fig3TorqueNominalHoldsTheEndEffector) {
   EXPECT_EQ(s.nonfinite_count, 0);
   EXPECT_EQ(safeSteps(s), 0);
   EXPECT_NEAR(s.yaw_step_deg, 50.0, 1e-9) << "the target was clamped";
-  EXPECT_LT(s.ee_pos_err_max_m, 1e-3);
-  EXPECT_LT(s.ee_rot_err_max_deg, 0.1);
+  // vs the held pose: the IMU's 0.02 deg bias puts the belief ~1.1 mm off the truth (static).
+  EXPECT_LT(s.ee_pos_err_max_m, 3e-3);
   EXPECT_LT(s.ee_pos_dev_max_m, 1e-3);
   EXPECT_LT(s.ee_rot_dev_max_deg, 0.1);
+  EXPECT_LT(s.platform_roll_max_deg, 1.0);
+  EXPECT_LT(s.platform_pitch_max_deg, 1.0);
   ASSERT_TRUE(s.yaw_settle_time_s.has_value()) << "yaw never settled; final " << s.yaw_final_deg;
   EXPECT_LE(*s.yaw_settle_time_s, 5.0);
   EXPECT_NEAR(s.yaw_final_deg, 50.0, 1.0);
@@ -81,6 +90,7 @@ TEST(ClosedLoop, Fig3TorqueNominalHoldsTheEndEffector) {
   const RobotModel model = loadUrdf(defaultUrdfPath());
   HierarchicalController controller(model, loadControllerGains(defaultControllerGainsPath()),
                                     BaseMode::kTorque);
+  // (Lambda is a property of the model and q only; the run's states come from the truth.)
   RobotData data;
   double worst = 0.0;
   ASSERT_GT(states.size(), 20u);
@@ -100,8 +110,35 @@ TEST(ClosedLoop, Fig3TorqueNominalHoldsTheEndEffector) {
   EXPECT_LT(worst, 1e-9);
 }
 
+// The idealised loop (`sim: {ideal: true}`, the old gains, no observer) reproduces the figures
+// before issue 10: 2.47 um, 5.1e-4 deg, settle 3.74 s (README).
+TEST(ClosedLoop, Fig3IdealLoopReproducesTheIdealisedFigures) {
+  const RunSummary s = run("fig3_torque_ideal").summary;
+  report("fig3_torque_ideal", s);
+  EXPECT_EQ(s.nonfinite_count, 0);
+  EXPECT_LT(s.ee_pos_dev_max_m, 1e-5);
+  EXPECT_LT(s.ee_rot_dev_max_deg, 2e-3);
+  EXPECT_LT(s.ee_pos_dev_static_m, 1e-12);
+  EXPECT_EQ(s.platform_roll_max_deg, 0.0);
+  ASSERT_TRUE(s.yaw_settle_time_s.has_value());
+  EXPECT_LE(*s.yaw_settle_time_s, 5.0);
+}
+
+// Without the platform IMU (the paper's assumption) the tool is held in the tilted platform's
+// frame: the ~0.9 deg swing of the step moves it by centimetres (measured 33 mm), against
+// 0.44 mm with the IMU.
+TEST(ClosedLoop, WithoutTheImuThePlatformSwingMovesTheTool) {
+  const RunSummary with_imu = run("fig3_torque").summary;
+  const RunSummary without = run("fig3_torque_no_imu").summary;
+  report("fig3_torque", with_imu);
+  report("fig3_torque_no_imu", without);
+  EXPECT_GT(without.platform_tilt_change_max_deg, 0.3);
+  EXPECT_GT(without.ee_pos_dev_max_m, 10.0 * with_imu.ee_pos_dev_max_m);
+  EXPECT_GT(without.ee_pos_dev_max_m, 1e-2);
+}
+
 // Paper Fig. 4: admittance base, same task gains: the yaw response is smoother and slower than
-// in torque mode, and the EE deviation stays small.
+// in torque mode, and the EE deviation stays small (target 5 mm; measured 0.53 mm).
 TEST(ClosedLoop, Fig4AdmittanceIsSmootherAndSlowerThanTorque) {
   const RunSummary torque = run("fig3_torque").summary;
   const RunSummary adm = run("fig4_admittance").summary;
@@ -116,60 +153,82 @@ TEST(ClosedLoop, Fig4AdmittanceIsSmootherAndSlowerThanTorque) {
   ASSERT_TRUE(adm.yaw_settle_time_s.has_value()) << "final yaw " << adm.yaw_final_deg;
   EXPECT_GT(*adm.yaw_settle_time_s, *torque.yaw_settle_time_s);
   EXPECT_NEAR(adm.yaw_final_deg, 50.0, 1.0);
-  // "Small": well under the naive baseline's centimetres; the figure is reported above.
-  EXPECT_LT(adm.ee_pos_dev_max_m, 5e-3);
-  EXPECT_LT(adm.ee_rot_dev_max_deg, 0.5);
+  EXPECT_LT(adm.ee_pos_dev_max_m, 2e-3);
+  EXPECT_LT(adm.ee_rot_dev_max_deg, 0.3);
+  EXPECT_LT(adm.platform_roll_max_deg, 1.0);
+  EXPECT_LT(adm.platform_pitch_max_deg, 1.0);
   EXPECT_LT(adm.lambda_offdiag_max_rel, 1e-9);
 }
 
-// The paper's "need for such an approach": without the null-space projection the same yaw step
-// moves the EE at least 10x more (from the pre-step pose), in torque mode (Fig. 3) on the
-// nominal model. Admittance mode is reported. On a coaxial mount (sam_coaxial_mount.urdf) a yaw
-// torque never reaches the arm and neither controller moves the EE beyond round-off.
+// The paper's "need for such an approach", an identity of the idealised loop: without the
+// null-space projection the same yaw step moves the EE at least 10x more (from the pre-step
+// pose), in torque mode (Fig. 3) on the nominal model (measured 26x). Admittance mode is reported.
+// On the realistic truth friction and the platform's swing dominate both controllers alike
+// (0.44 vs 0.42 mm; README, tools/model_error_curve.sh), so no ratio is asserted there. On a
+// coaxial mount (sam_coaxial_mount.urdf) a yaw torque never reaches the arm and neither
+// controller moves the EE beyond round-off.
 TEST(ClosedLoop, NaiveBaselineDisturbsTheEndEffectorTenTimesMore) {
-  for (const char* base : {"fig3_torque", "fig4_admittance"}) {
+  for (const char* base : {"fig3_torque_ideal", "fig4_admittance_ideal"}) {
+    const std::string stem = std::string(base).substr(0, std::string(base).size() - 6);
     const std::string name = base;
     const RunSummary h = run(name).summary;
-    const RunSummary n = run(name + "_naive").summary;
+    const RunSummary n = run(stem + "_naive_ideal").summary;
     report(name, h);
     report(name + "_naive", n);
     std::printf("[figures] %s: naive/hierarchical EE deviation ratio %.1f\n", name.c_str(),
                 n.ee_pos_dev_max_m / h.ee_pos_dev_max_m);
     EXPECT_EQ(n.nonfinite_count, 0) << name;
     EXPECT_EQ(h.nonfinite_count, 0) << name;
-    if (name == "fig3_torque") {
+    if (name == "fig3_torque_ideal") {
       EXPECT_GE(n.ee_pos_dev_max_m, 10.0 * h.ee_pos_dev_max_m) << name;
       EXPECT_GT(n.ee_pos_dev_max_m, 2e-5) << "the yaw no longer reaches the arm";
     }
   }
+  // (the coaxial scenarios run on the realistic truth; a yaw torque still cannot reach the tool,
+  // but friction and the platform's swing move it: no round-off bound there)
   const RunSummary coaxial = run("coaxial_mount_torque").summary;
   const RunSummary coaxial_naive = run("coaxial_mount_torque_naive").summary;
   report("coaxial_mount_torque", coaxial);
   report("coaxial_mount_torque_naive", coaxial_naive);
-  EXPECT_LT(coaxial.ee_pos_dev_max_m, 1e-9);
-  EXPECT_LT(coaxial_naive.ee_pos_dev_max_m, 1e-9) << "a coaxial yaw should not reach the tool";
+  EXPECT_EQ(coaxial.nonfinite_count, 0);
+  EXPECT_EQ(coaxial_naive.nonfinite_count, 0);
 }
 
-// mass x1.1 and a 1 cm COM error: both controllers in both modes. A gravity-model error affects
-// both alike, so no ratio is asserted; the runs must stay sound and the error must show.
+// mass x1.1 and a 1 cm COM error: both controllers in both modes, with the disturbance
+// observer (default). The issue's target: total deviation at most 0.5 mm with the compensation
+// (measured 0.44 mm torque); without it the static sag shows (several mm, both controllers).
 TEST(ClosedLoop, ModelErrorBothControllersBothModes) {
-  const RunSummary nominal = run("fig3_torque").summary;
   for (const char* name : {"model_error_torque", "model_error_torque_naive",
                            "model_error_admittance", "model_error_admittance_naive"}) {
     const RunSummary s = run(name).summary;
     report(name, s);
     EXPECT_EQ(s.nonfinite_count, 0) << name;
     EXPECT_EQ(safeSteps(s), 0) << name;
-    EXPECT_LT(s.ee_pos_err_max_m, 0.05) << name;
-    EXPECT_GT(s.ee_pos_dev_static_m, nominal.ee_pos_dev_static_m) << name;
+    EXPECT_LT(s.ee_pos_dev_max_m, 1.5e-3) << name;
+    EXPECT_LT(s.ee_pos_err_max_m, 5e-3) << name;
   }
+  // Without the observer the sag and its shift along the step show (measured: static 3.0 vs
+  // 1.17 mm, of which ~1.1 mm is the IMU bias's offset of the belief; deviation 5.7 vs 0.37 mm),
+  // and the cable torsion keeps the yaw out of its 2 % band.
+  Scenario scenario = loadScenario(scenarioPath("model_error_torque"));
+  scenario.gains =
+      yaml::loadString("{yaw: {feedforward: false}, observer: {enabled: false}}", "gains");
+  const RunSummary off = runScenario(scenario, RunOptions{}).summary;
+  const RunSummary on = run("model_error_torque").summary;
+  report("model_error_torque_no_observer", off);
+  EXPECT_GT(off.ee_pos_dev_static_m, 2e-3);
+  EXPECT_GT(off.ee_pos_dev_static_m, 2.0 * on.ee_pos_dev_static_m);
+  EXPECT_GT(off.ee_pos_dev_max_m, 5.0 * on.ee_pos_dev_max_m);
 }
 
 // A moving EE reference (ee_target: minimum-jerk path with twist and acceleration feed-forward)
 // is tracked while the base turns in the null space, and the EE comes to rest on the target.
 TEST(ClosedLoop, TracksAMovingEndEffectorTarget) {
+  // An identity of the idealised loop (exact model, no latency): the tracking feed-forward.
   const Scenario scenario = parseScenario(yaml::loadString(R"(
 mode: torque
+sim: {ideal: true}
+gains: {observer: {enabled: false}}
 duration_s: 5.0
 ee_target: {xyz: [0.50, 0.05, 0.40], rpy_deg: [180, 0, 10], start_s: 0.5, duration_s: 2.0}
 base_yaw_target_deg: 20
@@ -195,7 +254,7 @@ base_yaw_target_deg: 20
   EXPECT_NEAR(s.yaw_final_deg, 20.0, 0.4);
 }
 
-// 60 s of simulated time with measurement noise stays bounded.
+// 60 s of simulated time on the realistic truth with extra measurement noise stays bounded.
 TEST(ClosedLoop, LongRunStaysBounded) {
   const RobotModel model = loadUrdf(defaultUrdfPath());
   const RunResult result = run("long_run_60s");

@@ -44,7 +44,7 @@ RunResult runTorqueMode(Controller& controller, double duration, bool check_eq15
   VectorN qd = VectorN::Zero();
   TaskReferences refs = holdCurrentReferences(model, data, q);
   const Eigen::Isometry3d T_hold = refs.T_W_Ed;
-  YawReferenceGenerator yaw(model, ControllerGains{}.shaper);
+  YawReferenceGenerator yaw(model, test::paperGains().shaper);
   yaw.reset(q);
   RunResult result;
   double last_outside = 0.0;
@@ -112,7 +112,7 @@ RunResult runTorqueMode(Controller& controller, double duration, bool check_eq15
 }
 
 TEST(ClosedLoopTorque, DecoupledDynamicsHoldAlongAYawStep) {
-  HierarchicalController controller(samModel(), ControllerGains{}, BaseMode::kTorque);
+  HierarchicalController controller(samModel(), test::paperGains(), BaseMode::kTorque);
   const RunResult r = runTorqueMode(controller, 3.0, true);
   std::printf("eq. (15) residual max (relative): %.3e\n", r.eq15_residual_max);
   EXPECT_EQ(r.bad_status, 0);
@@ -120,7 +120,7 @@ TEST(ClosedLoopTorque, DecoupledDynamicsHoldAlongAYawStep) {
 }
 
 TEST(ClosedLoopTorque, FiftyDegreeYawStepSettlesWithinFiveSecondsAndHoldsTheToolTip) {
-  HierarchicalController controller(samModel(), ControllerGains{}, BaseMode::kTorque);
+  HierarchicalController controller(samModel(), test::paperGains(), BaseMode::kTorque);
   const RunResult r = runTorqueMode(controller, kStepAt + 6.0, false);
   std::printf(
       "hierarchical torque: settle %.3f s, yaw final %.4f deg, EE dev %.3e m / %.3e deg, "
@@ -134,7 +134,8 @@ TEST(ClosedLoopTorque, FiftyDegreeYawStepSettlesWithinFiveSecondsAndHoldsTheTool
 }
 
 TEST(ClosedLoopTorque, DecoupledDynamicsHoldOnTheOffsetMount) {
-  HierarchicalController controller(test::offsetMountModel(), ControllerGains{}, BaseMode::kTorque);
+  HierarchicalController controller(test::offsetMountModel(), test::paperGains(),
+                                    BaseMode::kTorque);
   const RunResult r = runTorqueMode(controller, 4.0, true, 20.0);
   std::printf("offset mount: eq. (15) residual max (relative): %.3e, EE dev %.3e m\n",
               r.eq15_residual_max, r.ee_pos_dev_max);
@@ -146,9 +147,9 @@ TEST(ClosedLoopTorque, DecoupledDynamicsHoldOnTheOffsetMount) {
 // On SAM's URDF the yaw axis and A1 are collinear, so a base torque cannot reach the tool tip
 // (J1 M^-1 e_0 = 0) and even the naive law holds it; the off-axis mount shows the difference.
 TEST(ClosedLoopTorque, NaiveBaselineDisturbsTheToolTipFarMoreOnTheOffsetMount) {
-  HierarchicalController hierarchical(test::offsetMountModel(), ControllerGains{},
+  HierarchicalController hierarchical(test::offsetMountModel(), test::paperGains(),
                                       BaseMode::kTorque);
-  NaiveController naive(test::offsetMountModel(), ControllerGains{}, BaseMode::kTorque);
+  NaiveController naive(test::offsetMountModel(), test::paperGains(), BaseMode::kTorque);
   const RunResult h = runTorqueMode(hierarchical, kStepAt + 3.0, false, 20.0);
   const RunResult n = runTorqueMode(naive, kStepAt + 3.0, false, 20.0);
   std::printf(
@@ -164,7 +165,7 @@ TEST(ClosedLoopTorque, NaiveBaselineDisturbsTheToolTipFarMoreOnTheOffsetMount) {
 // The paper's pure regulation (no yaw feed-forward): the shaped reference still reaches the
 // target within the 5 s of Fig. 3, only with more lag.
 TEST(ClosedLoopTorque, FiftyDegreeStepWithoutYawFeedForwardAlsoSettles) {
-  ControllerGains gains;
+  ControllerGains gains = test::paperGains();
   gains.yaw.feedforward = false;
   HierarchicalController controller(samModel(), gains, BaseMode::kTorque);
   const RunResult r = runTorqueMode(controller, kStepAt + 6.0, false);
@@ -187,7 +188,7 @@ RunResult runAdmittanceWith(Controller& controller, double duration, double inne
   VectorN qd = VectorN::Zero();
   TaskReferences refs = holdCurrentReferences(model, data, q);
   const Eigen::Isometry3d T_hold = refs.T_W_Ed;
-  YawReferenceGenerator yaw(model, ControllerGains{}.shaper);
+  YawReferenceGenerator yaw(model, test::paperGains().shaper);
   yaw.reset(q);
   RobotState state;
   state.q = q;
@@ -232,7 +233,7 @@ RunResult runAdmittanceWith(Controller& controller, double duration, double inne
 }
 
 RunResult runAdmittance(double duration, double inner_gain, double* final_rate_ref,
-                        const ControllerGains& gains = ControllerGains{}) {
+                        const ControllerGains& gains = test::paperGains()) {
   HierarchicalController controller(samModel(), gains, BaseMode::kVelocity);
   return runAdmittanceWith(controller, duration, inner_gain, final_rate_ref);
 }
@@ -251,7 +252,7 @@ TEST(ClosedLoopAdmittance, FiftyDegreeYawStepThroughTheAdmittance) {
 }
 
 TEST(ClosedLoopAdmittance, WithoutYawFeedForwardTheResponseIsSlowerThanInTorqueMode) {
-  ControllerGains gains;
+  ControllerGains gains = test::paperGains();
   gains.yaw.feedforward = false;
   double final_rate = 0.0;
   const RunResult adm = runAdmittance(kStepAt + 12.0, 400.0, &final_rate, gains);
@@ -273,7 +274,7 @@ TEST(ClosedLoopAdmittance, WithoutYawFeedForwardTheResponseIsSlowerThanInTorqueM
 // With the damping of (21) on qd_b,des instead of the measured rate it was WORSE than the naive
 // one (Bullet, 0.15 m mount: 4.95e-5 m vs 2.89e-5 m).
 TEST(ClosedLoopAdmittance, HierarchyBeatsTheNaiveBaselineBehindALaggingInnerLoop) {
-  ControllerGains gains;
+  ControllerGains gains = test::paperGains();
   gains.yaw.feedforward = false;  // the paper's pure regulation, as in Fig. 4
   for (const double inner_gain : {100.0, 200.0}) {
     HierarchicalController hierarchical(test::offsetMountModel(), gains, BaseMode::kVelocity);

@@ -11,6 +11,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "samfov/control/controller_gains.hpp"
 #include "samfov/core/types.hpp"
 #include "samfov/model/dynamics.hpp"
 #include "samfov/model/kinematics.hpp"
@@ -21,6 +22,15 @@
 namespace samfov::test {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+/// The paper's control law without the disturbance observer (an addition beyond the paper): the
+/// identities of the decoupling, checked in continuous time (the controller evaluated at every
+/// RK4 stage, where a discrete-time observer has no meaning), are those of this law.
+inline ControllerGains paperGains() {
+  ControllerGains gains;
+  gains.observer.enabled = false;
+  return gains;
+}
 
 inline const RobotModel& samModel() {
   static const RobotModel model = loadUrdf(defaultUrdfPath());
