@@ -33,12 +33,16 @@ joystick:
   frame: world              # world: W's x, y (the operator on the ground); base: the platform's
 solver:
   grid_samples: 36          # coarse grid over [yaw_min_deg, yaw_max_deg] (full objective)
-  refine_candidates: 3      # best grid local maxima refined by Ceres
+  refine_candidates: 3      # best grid local maxima refined: a scan, then Ceres
+  fine_step_deg: 0.5        # the scan's step over the candidate's two grid cells
   refine_max_iterations: 15
   yaw_min_deg: -180.0       # searched range, intersected with the base joint limits
   yaw_max_deg: 180.0
-  hysteresis: 0.05          # a new optimum must beat the incumbent's score by this much
+  hysteresis: 0.6           # a new optimum must beat the incumbent's score by this much: about
+                            # two features' `hidden` steps (10/37 each in the default scene),
+                            # since the peg covers and uncovers rim points as anything moves
 predictor:
-  step_deg: 5.0             # RK4 continuation step of the arm predictor (yaw)
+  step_deg: 10.5            # RK4 continuation step of the arm predictor (yaw): one per grid
+                            # cell; 0.025 deg worst joint error against 0.1 deg steps over +-150 deg
   base_mode: torque         # weighting of the null-space flow: torque (M) | admittance (M_a)
   admittance_inertia: 7.2   # M_adm of (21), kg m^2 (admittance only)

@@ -1,10 +1,11 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # fov --render draws on renders
 # One binary; each cmd_<name>.cpp adds one subcommand (see command.hpp).
 file(GLOB SAMFOV_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(samfov main.cpp cli_util.cpp ${SAMFOV_CLI_COMMANDS})
 target_include_directories(samfov PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(samfov PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(samfov PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 foreach(module ${SAMFOV_MODULES})
   if(TARGET samfov_${module})
     target_link_libraries(samfov PRIVATE samfov::${module})

@@ -112,6 +112,27 @@ bool ArmPredictor::correct(VectorN& q, double* position_error, double* rotation_
   }
 }
 
+ArmPrediction ArmPredictor::hold(const VectorN& q_in) noexcept {
+  ArmPrediction out;
+  out.q = q_in;
+  if (!q_in.allFinite()) return out;
+  VectorN q = q_in;
+  if (!correct(q, &out.tool_position_error_m, &out.tool_rotation_error_rad)) {
+    out.status = PredictionStatus::kDegenerate;
+    return out;
+  }
+  out.q = q;
+  out.status = (out.tool_position_error_m < 1e-6 && out.tool_rotation_error_rad < 1e-5)
+                   ? PredictionStatus::kOk
+                   : PredictionStatus::kNotConverged;
+  for (int i = 1; i < kDof; ++i) {
+    if (q[i] < lower_[i] || q[i] > upper_[i]) out.status = PredictionStatus::kJointLimit;
+  }
+  if (q[0] < model_.bodies[0].limits.lower || q[0] > model_.bodies[0].limits.upper)
+    out.status = PredictionStatus::kJointLimit;
+  return out;
+}
+
 ArmPrediction ArmPredictor::predictFrom(const VectorN& q_from, double psi) noexcept {
   ArmPrediction out;
   out.q = q_from;

@@ -24,9 +24,9 @@
 namespace samfov::fov {
 
 struct ArmPredictorOptions {
-  double max_step_rad = 0.0872664625997165;  // 5 deg of yaw per RK4 step
-  double limit_margin_rad = 0.05;            // stay this far inside the URDF limits
-  int corrector_iterations = 2;
+  double max_step_rad = 0.183259571459405;  // 10.5 deg of yaw per RK4 step
+  double limit_margin_rad = 0.05;           // stay this far inside the URDF limits
+  int corrector_iterations = 1;  // Newton steps at least; more until the error is below 1e-10
   /// Weighting: false -> M (torque base); true -> M_a with this base inertia (admittance).
   bool admittance_weighting = false;
   double admittance_inertia = 7.2;
@@ -63,6 +63,10 @@ class ArmPredictor {
   ArmPrediction predictFrom(const VectorN& q_from, double psi) noexcept;
   /// predictFrom(start(), psi).
   ArmPrediction predict(double psi) noexcept { return predictFrom(q_start_, psi); }
+
+  /// Pulls q back onto the held tool pose with q[0] fixed (the corrector alone), e.g. after
+  /// interpolating between two predictions; checks the joint limits.
+  ArmPrediction hold(const VectorN& q) noexcept;
 
   /// dq/dpsi at q (the normalised flow direction, d / d[0]); false where degenerate.
   bool flowDirection(const VectorN& q, VectorN* dq_dpsi) noexcept;

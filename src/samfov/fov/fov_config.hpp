@@ -50,17 +50,21 @@ struct FovConfig {
   /// Solver: coarse grid over the feasible yaw range, then Ceres on the best candidates.
   int grid_samples = 36;
   int refine_candidates = 3;
+  /// Around each candidate, the objective is scanned at this step (rad) over the neighbouring
+  /// grid cells before Ceres polishes the best scan sample: the `hidden` term is a step
+  /// function that the smooth residuals cannot see.
+  double fine_step_rad = 0.00872664625997165;  // 0.5 deg
   int refine_max_iterations = 15;
   /// Yaw range searched (rad), intersected with the base joint limits.
   double yaw_min_rad = -3.14159265358979;
   double yaw_max_rad = 3.14159265358979;
   /// Arm predictor continuation step (rad of yaw).
-  double predictor_step_rad = 0.0872664625997165;  // 5 deg
+  double predictor_step_rad = 0.183259571459405;  // 10.5 deg: one RK4 step per grid cell
   /// Weighting of the predictor's null-space flow: "torque" (M) or "admittance" (M_a).
   std::string base_mode = "torque";
   double admittance_inertia = 7.2;  // M_adm of (21), kg m^2
   /// A new optimum must beat the incumbent yaw's score by this much before the yaw moves.
-  double hysteresis = 0.05;
+  double hysteresis = 0.6;
 };
 
 /// Loads a FoV config file (models/fov/default.yaml); unknown keys, wrong types and

@@ -99,11 +99,17 @@ FovConfig loadFovConfig(const std::string& path) {
   }
   if (root.has("solver")) {
     const yaml::Node s = root["solver"];
-    s.requireOnlyKeys({"grid_samples", "refine_candidates", "refine_max_iterations", "yaw_min_deg",
-                       "yaw_max_deg", "hysteresis"});
+    s.requireOnlyKeys({"grid_samples", "refine_candidates", "refine_max_iterations",
+                       "fine_step_deg", "yaw_min_deg", "yaw_max_deg", "hysteresis"});
     readInt(s, "grid_samples", 4, 3600, c.grid_samples);
     readInt(s, "refine_candidates", 0, 64, c.refine_candidates);
     readInt(s, "refine_max_iterations", 1, 1000, c.refine_max_iterations);
+    if (s.has("fine_step_deg")) {
+      const yaml::Node n = s["fine_step_deg"];
+      const double deg = n.asDouble();
+      if (!(deg >= 0.01 && deg <= 10.0)) n.fail("expected a step in [0.01, 10] deg");
+      c.fine_step_rad = deg * kDegToRad;
+    }
     if (s.has("yaw_min_deg")) c.yaw_min_rad = s["yaw_min_deg"].asDouble() * kDegToRad;
     if (s.has("yaw_max_deg")) c.yaw_max_rad = s["yaw_max_deg"].asDouble() * kDegToRad;
     if (!(c.yaw_min_rad < c.yaw_max_rad)) s.fail("expected yaw_min_deg < yaw_max_deg");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 namespace samfov::fov {
 namespace {
@@ -18,19 +19,16 @@ ArmPredictorOptions predictorOptions(const FovConfig& c) {
   return o;
 }
 
-/// Smooth residuals at yaw psi, the arm predicted from a neighbouring configuration.
+/// Smooth residuals at yaw psi, the arm interpolated inside the grid.
 struct YawResiduals {
-  ArmPredictor* predictor;
+  std::function<bool(double, VectorN*)> arm;
   ViewObjective* objective;
-  const VectorN* q_from;
   double psi_reference;
-  int* predictions;
 
   bool operator()(double const* const* parameters, double* residuals) const {
-    ++*predictions;
-    const ArmPrediction p = predictor->predictFrom(*q_from, parameters[0][0]);
-    if (!p.ok()) return false;
-    objective->residuals(p.q, psi_reference, residuals);
+    VectorN q;
+    if (!arm(parameters[0][0], &q)) return false;
+    objective->residuals(q, psi_reference, residuals);
     return true;
   }
 };
@@ -81,12 +79,30 @@ std::vector<SweepSample> FovOptimizer::continuation(const VectorN& q, double ste
       ++*predictions;
       const ArmPrediction p = predictor_.predictFrom(q_prev, s.psi);
       if (!p.ok()) break;  // this sample and every one beyond it are out of reach
+      if (!predictor_.flowDirection(p.q, &s.dq_dpsi)) break;
       s.feasible = true;
       s.q = p.q;
       q_prev = p.q;
     }
   }
   return samples;
+}
+
+ArmPrediction FovOptimizer::interpolate(const std::vector<SweepSample>& grid, double psi) {
+  const int n = static_cast<int>(grid.size());
+  int j = 0;
+  while (j + 2 < n && grid[j + 1].psi < psi) ++j;
+  const SweepSample &a = grid[j], &b = grid[j + 1];
+  if (a.feasible && b.feasible) {
+    const double h = b.psi - a.psi, t = (psi - a.psi) / h, t2 = t * t, t3 = t2 * t;
+    VectorN q = (2 * t3 - 3 * t2 + 1) * a.q + (t3 - 2 * t2 + t) * h * a.dq_dpsi +
+                (-2 * t3 + 3 * t2) * b.q + (t3 - t2) * h * b.dq_dpsi;
+    q[0] = psi;
+    return predictor_.hold(q);
+  }
+  if (a.feasible) return predictor_.predictFrom(a.q, psi);
+  if (b.feasible) return predictor_.predictFrom(b.q, psi);
+  return ArmPrediction{};
 }
 
 std::vector<SweepSample> FovOptimizer::sweep(const VectorN& q, const ViewTargets& targets,
@@ -97,7 +113,7 @@ std::vector<SweepSample> FovOptimizer::sweep(const VectorN& q, const ViewTargets
   ViewEvaluation view;
   for (SweepSample& s : samples) {
     if (!s.feasible) continue;
-    objective_.evaluate(s.q, q[0], &view);
+    objective_.evaluate(s.q, q[0], &view, false);
     s.score = view.score;
     s.terms = view.terms;
   }
@@ -140,7 +156,7 @@ FovResult FovOptimizer::solve(const VectorN& q, const ViewTargets& targets,
   for (SweepSample& s : grid) {
     if (!s.feasible) continue;
     any_feasible = true;
-    objective_.evaluate(s.q, psi0, &view);
+    objective_.evaluate(s.q, psi0, &view, false);
     s.score = view.score;
     result.feasible_lower = std::min(result.feasible_lower, s.psi);
     result.feasible_upper = std::max(result.feasible_upper, s.psi);
@@ -177,45 +193,79 @@ FovResult FovOptimizer::solve(const VectorN& q, const ViewTargets& targets,
     }
   }
 
-  // 3. Ceres on the smooth residuals, one candidate at a time (psi the only parameter).
-  if (config_.refine_candidates > 0) {
-    for (int i : order) {
-      const SweepSample& g = grid[i];
-      double psi = g.psi;
-      const bool left = i > 0 && grid[i - 1].feasible,
-                 right = i + 1 < static_cast<int>(grid.size()) && grid[i + 1].feasible;
-      const double lower = left ? g.psi - spacing : g.psi, upper = right ? g.psi + spacing : g.psi;
-      if (!(upper > lower)) continue;
-      ceres::Problem::Options problem_options;
-      ceres::Problem problem(problem_options);
-      auto* cost = new ceres::DynamicNumericDiffCostFunction<YawResiduals, ceres::CENTRAL>(
-          new YawResiduals{&predictor_, &objective_, &g.q, psi0, &result.predictions});
-      cost->AddParameterBlock(1);
-      cost->SetNumResiduals(objective_.residualCount());
-      problem.AddResidualBlock(cost, nullptr, &psi);
-      problem.SetParameterLowerBound(&psi, 0, lower);
-      problem.SetParameterUpperBound(&psi, 0, upper);
-      ceres::Solver::Options options;
-      options.linear_solver_type = ceres::DENSE_QR;
-      options.max_num_iterations = config_.refine_max_iterations;
-      options.function_tolerance = 1e-8;
-      options.gradient_tolerance = 1e-12;
-      options.parameter_tolerance = 1e-6;
-      options.num_threads = 1;
-      options.logging_type = ceres::SILENT;
-      options.minimizer_progress_to_stdout = false;
-      ceres::Solver::Summary summary;
-      ceres::Solve(options, &problem, &summary);
-      if (!std::isfinite(psi) || psi == g.psi) continue;
+  // 3. Around each candidate: a scan over its two grid cells, then Ceres on the smooth
+  //    residuals around the best scan sample.
+  const int n = static_cast<int>(grid.size());
+  for (int i : order) {
+    const SweepSample& g = grid[i];
+    const double scan_lo = (i > 0 && grid[i - 1].feasible) ? grid[i - 1].psi : g.psi;
+    const double scan_hi = (i + 1 < n && grid[i + 1].feasible) ? grid[i + 1].psi : g.psi;
+    double cand_psi = g.psi, cand_score = g.score;
+    VectorN cand_q = g.q;
+    const int steps = static_cast<int>(std::ceil((scan_hi - scan_lo) / config_.fine_step_rad));
+    for (int k = 1; k < steps; ++k) {
+      const double psi = scan_lo + (scan_hi - scan_lo) * k / steps;
       ++result.predictions;
-      const ArmPrediction p = predictor_.predictFrom(g.q, psi);
+      const ArmPrediction p = interpolate(grid, psi);
       if (!p.ok()) continue;
-      objective_.evaluate(p.q, psi0, &view);
-      if (view.score > best_score) {
-        best_score = view.score;
-        best_psi = psi;
-        best_q = p.q;
+      objective_.evaluate(p.q, psi0, &view, false);
+      if (view.score > cand_score) {
+        cand_score = view.score;
+        cand_psi = psi;
+        cand_q = p.q;
       }
+    }
+    if (config_.refine_max_iterations > 0) {
+      // Keep the finite-difference probe inside the feasible range (a probe past the base limit
+      // would fail the prediction).
+      constexpr double kInside = 1e-4;  // rad
+      const double step = (scan_hi - scan_lo) / std::max(1, steps);
+      const double lower = std::max(std::max(cand_psi - step, scan_lo), lo + kInside);
+      const double upper = std::min(std::min(cand_psi + step, scan_hi), hi - kInside);
+      double psi = std::min(std::max(cand_psi, lower), upper);
+      if (upper > lower) {
+        auto arm = [&](double x, VectorN* q_out) {
+          ++result.predictions;
+          const ArmPrediction p = interpolate(grid, x);
+          *q_out = p.q;
+          return p.ok();
+        };
+        ceres::Problem problem;
+        auto* cost = new ceres::DynamicNumericDiffCostFunction<YawResiduals, ceres::CENTRAL>(
+            new YawResiduals{arm, &objective_, psi0});
+        cost->AddParameterBlock(1);
+        cost->SetNumResiduals(objective_.residualCount());
+        problem.AddResidualBlock(cost, nullptr, &psi);
+        problem.SetParameterLowerBound(&psi, 0, lower);
+        problem.SetParameterUpperBound(&psi, 0, upper);
+        ceres::Solver::Options options;
+        options.linear_solver_type = ceres::DENSE_QR;
+        options.max_num_iterations = config_.refine_max_iterations;
+        options.function_tolerance = 1e-8;
+        options.gradient_tolerance = 1e-12;
+        options.parameter_tolerance = 1e-6;
+        options.num_threads = 1;
+        options.logging_type = ceres::SILENT;
+        ceres::Solver::Summary summary;
+        ceres::Solve(options, &problem, &summary);
+        if (std::isfinite(psi) && psi != cand_psi) {
+          ++result.predictions;
+          const ArmPrediction p = interpolate(grid, psi);
+          if (p.ok()) {
+            objective_.evaluate(p.q, psi0, &view, false);
+            if (view.score > cand_score) {
+              cand_score = view.score;
+              cand_psi = psi;
+              cand_q = p.q;
+            }
+          }
+        }
+      }
+    }
+    if (cand_score > best_score) {
+      best_score = cand_score;
+      best_psi = cand_psi;
+      best_q = cand_q;
     }
   }
   result.best_unhysteresed_psi = best_psi;
@@ -231,7 +281,7 @@ FovResult FovOptimizer::solve(const VectorN& q, const ViewTargets& targets,
     incumbent_ok = p.ok();
     if (incumbent_ok) {
       q_incumbent = p.q;
-      objective_.evaluate(p.q, psi0, &incumbent_view);
+      objective_.evaluate(p.q, psi0, &incumbent_view, false);
     }
   } else {
     incumbent_ok = at_current.ok();
@@ -243,7 +293,7 @@ FovResult FovOptimizer::solve(const VectorN& q, const ViewTargets& targets,
     result.status = FovStatus::kAlreadyOptimal;
     result.psi_star = result.psi_incumbent;
     result.q_star = q_incumbent;
-    result.view_star = incumbent_view;
+    objective_.evaluate(q_incumbent, psi0, &result.view_star);
   } else {
     result.status = FovStatus::kOk;
     result.psi_star = best_psi;

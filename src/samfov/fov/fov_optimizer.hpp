@@ -7,9 +7,12 @@
 /// The landscape is not convex (occlusions switch on and off, the joystick mapping turns with
 /// the yaw), so: a coarse grid over the feasible yaw range with the full objective (Bullet ray
 /// tests included), reached by continuation of the arm predictor from the current yaw outwards
-/// (a grid yaw is infeasible once the arm cannot follow, and so is every yaw beyond it), then a
-/// Ceres refinement (psi the one parameter, bounded to the candidate's grid cell, the predictor
-/// inside) of the best few grid candidates on the smooth residuals; a refined yaw is kept only
+/// (a grid yaw is infeasible once the arm cannot follow, and so is every yaw beyond it). Around
+/// the best few grid local maxima, a scan at fine_step over the two neighbouring cells (the
+/// `hidden` term steps where a sight line crosses a link, which no gradient sees), with the arm
+/// interpolated between the grid's predictions (cubic Hermite in q and dq/dpsi, then the held-pose
+/// corrector); then a Ceres refinement (psi the one parameter, bounded to +-fine_step around the
+/// best scan sample, the predictor inside) on the smooth residuals. A refined yaw is kept only
 /// if the full objective agrees that it is better. Hysteresis: the yaw moves only if psi* beats
 /// the incumbent yaw (the current target, else the current yaw) by FovConfig::hysteresis.
 ///
@@ -40,7 +43,8 @@ struct SweepSample {
   bool feasible = false;
   double score = 0.0;
   ViewTerms terms;
-  VectorN q = VectorN::Zero();  // the predicted configuration
+  VectorN q = VectorN::Zero();        // the predicted configuration
+  VectorN dq_dpsi = VectorN::Zero();  // the predictor's flow there (for interpolation)
 };
 
 struct FovResult {
@@ -81,6 +85,9 @@ class FovOptimizer {
   /// Yaws in [lo, hi] spaced by `step` (lo and hi included), each predicted by continuation
   /// from q; returns them sorted with feasibility.
   std::vector<SweepSample> continuation(const VectorN& q, double step, int* predictions);
+  /// The predicted configuration at psi inside the grid (Hermite between the two feasible
+  /// samples around it, then the corrector; RK4 from the one feasible neighbour otherwise).
+  ArmPrediction interpolate(const std::vector<SweepSample>& grid, double psi);
 
   FovConfig config_;
   ArmPredictor predictor_;

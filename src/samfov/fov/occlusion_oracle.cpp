@@ -45,6 +45,7 @@ struct OcclusionOracle::Impl {
   btCollisionWorld world{&dispatcher, &broadphase, &configuration};
   std::vector<RobotShape> shapes;  // capsules first, then the platform, then the box
   int capsule_count = 0;
+  int platform_index = -1;
   int box_index = -1;
 
   Impl(const RobotModel& m, const OcclusionOptions& o) : model(m), options(o) {}
@@ -81,6 +82,7 @@ OcclusionOracle::OcclusionOracle(const RobotModel& model, const OcclusionOptions
     auto box = std::make_unique<btBoxShape>(toBullet(0.5 * options.platform_size_m));
     box->setMargin(0.0005);
     s.shape = std::move(box);
+    m.platform_index = static_cast<int>(m.shapes.size());
     m.shapes.push_back(std::move(s));
   }
   for (int i = 0; i < static_cast<int>(m.shapes.size()); ++i) m.addObject(m.shapes[i], i);
@@ -153,6 +155,27 @@ RayHit OcclusionOracle::firstHit(const Eigen::Vector3d& p_W_camera,
     hit.fraction = callback.m_closestHitFraction;
   }
   return hit;
+}
+
+RayHit OcclusionOracle::firstHitCulled(const Eigen::Vector3d& p_W_camera,
+                                       const Eigen::Vector3d& p_W_feature,
+                                       bool surface_faces_camera, double capsule_clearance_m,
+                                       int nearest_capsule) const {
+  // Deep inside a capsule the line is certainly blocked (by it, or by a shape in front of it).
+  if (capsule_clearance_m < -kCullMarginM && nearest_capsule >= 0)
+    return RayHit{nearest_capsule, 0.5};
+  bool may_hit =
+      !(capsule_clearance_m > kCullMarginM) || (!surface_faces_camera && impl_->box_index >= 0);
+  if (!may_hit && impl_->platform_index >= 0) {
+    btVector3 lo, hi;
+    impl_->shapes[impl_->platform_index].object->getCollisionShape()->getAabb(
+        impl_->shapes[impl_->platform_index].object->getWorldTransform(), lo, hi);
+    const Eigen::Vector3d a = p_W_camera.cwiseMin(p_W_feature),
+                          b = p_W_camera.cwiseMax(p_W_feature);
+    may_hit = a.x() <= hi.x() && b.x() >= lo.x() && a.y() <= hi.y() && b.y() >= lo.y() &&
+              a.z() <= hi.z() && b.z() >= lo.z();
+  }
+  return may_hit ? firstHit(p_W_camera, p_W_feature) : RayHit{};
 }
 
 double OcclusionOracle::clearance(const Eigen::Vector3d& p_W_camera,

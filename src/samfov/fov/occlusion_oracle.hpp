@@ -53,6 +53,19 @@ class OcclusionOracle {
   /// Bullet ray test from the camera centre to a feature (shortened by feature_standoff_m).
   RayHit firstHit(const Eigen::Vector3d& p_W_camera, const Eigen::Vector3d& p_W_feature) const;
 
+  /// Whether a shape hides the feature, with the Bullet ray test only where the analytic
+  /// clearance cannot tell: a sight line more than kCullMarginM clear of every capsule, on a
+  /// surface facing the camera (the convex box cannot hide it), whose bounding box misses the
+  /// platform's, is visible; one more than kCullMarginM inside a capsule is hidden (the shape
+  /// reported is then that capsule, not necessarily the first hit). Everything else, grazing
+  /// lines included, goes to Bullet. Visibility equals firstHit()'s (tests/unit/fov/
+  /// test_geometry.cpp checks it on random lines); the solver's search uses this, the final
+  /// report firstHit().
+  RayHit firstHitCulled(const Eigen::Vector3d& p_W_camera, const Eigen::Vector3d& p_W_feature,
+                        bool surface_faces_camera, double capsule_clearance_m,
+                        int nearest_capsule) const;
+  static constexpr double kCullMarginM = 0.005;
+
   /// Smallest clearance (segment distance minus radius, m) of the sight line from any robot
   /// capsule, and which (shape index), at the current configuration. Analytic, no Bullet.
   double clearance(const Eigen::Vector3d& p_W_camera, const Eigen::Vector3d& p_W_feature,

@@ -88,16 +88,17 @@ bool ViewObjective::projectGuarded(const Eigen::Vector3d& p_C, Eigen::Vector2d* 
   return true;
 }
 
-void ViewObjective::evaluate(const VectorN& q, double psi_reference, ViewEvaluation* out) {
-  compute(q, psi_reference, out, nullptr);
+void ViewObjective::evaluate(const VectorN& q, double psi_reference, ViewEvaluation* out,
+                             bool exact) {
+  compute(q, psi_reference, out, nullptr, exact);
 }
 
 void ViewObjective::residuals(const VectorN& q, double psi_reference, double* r) {
-  compute(q, psi_reference, nullptr, r);
+  compute(q, psi_reference, nullptr, r, false);
 }
 
-void ViewObjective::compute(const VectorN& q, double psi_reference, ViewEvaluation* out,
-                            double* r) {
+void ViewObjective::compute(const VectorN& q, double psi_reference, ViewEvaluation* out, double* r,
+                            bool exact) {
   ++evaluations_;
   const FovWeights& w = config_.weights;
   const bool full = out != nullptr;
@@ -110,11 +111,10 @@ void ViewObjective::compute(const VectorN& q, double psi_reference, ViewEvaluati
 
   const int n = static_cast<int>(features_.size());
   ViewTerms terms;
-  std::vector<double> local;
   double* res = r;
   if (!res) {
-    local.assign(residualCount(), 0.0);
-    res = local.data();
+    scratch_.resize(residualCount());
+    res = scratch_.data();
   }
   int k = 0;
   if (full) {
@@ -142,7 +142,9 @@ void ViewObjective::compute(const VectorN& q, double psi_reference, ViewEvaluati
       v.front_facing = f.n_W.dot(p_W_C - f.p_W) > 0.0;
       v.clearance_m = std::isfinite(clearance) ? clearance : 1e9;
       if (v.in_frame) {
-        const RayHit hit = oracle_.firstHit(p_W_C, f.p_W);
+        const RayHit hit =
+            exact ? oracle_.firstHit(p_W_C, f.p_W)
+                  : oracle_.firstHitCulled(p_W_C, f.p_W, v.front_facing, clearance, nearest);
         v.occluder = hit.shape;
         v.occluded = hit.shape >= 0;
         if (v.occluded) v.occluded_by = oracle_.shapeName(hit.shape);

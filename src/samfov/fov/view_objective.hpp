@@ -92,9 +92,11 @@ class ViewObjective {
   const std::vector<ViewFeature>& features() const { return features_; }
   const ViewTargets& targets() const { return targets_; }
 
-  /// Full evaluation at a (predicted) configuration q, with Bullet ray tests for every feature.
-  /// psi_reference is the yaw the yaw_change term measures from.
-  void evaluate(const VectorN& q, double psi_reference, ViewEvaluation* out);
+  /// Full evaluation at a (predicted) configuration q. psi_reference is the yaw the yaw_change
+  /// term measures from. `exact`: a Bullet ray test for every feature in the image (the first
+  /// shape hit is named); otherwise OcclusionOracle::firstHitCulled (same visibility, cheaper:
+  /// the search uses it).
+  void evaluate(const VectorN& q, double psi_reference, ViewEvaluation* out, bool exact = true);
   /// The smooth residuals only (no ray tests), in a fixed layout of residualCount() entries.
   void residuals(const VectorN& q, double psi_reference, double* r);
   int residualCount() const;
@@ -107,7 +109,7 @@ class ViewObjective {
   long evaluationCount() const { return evaluations_; }
 
  private:
-  void compute(const VectorN& q, double psi_reference, ViewEvaluation* out, double* r);
+  void compute(const VectorN& q, double psi_reference, ViewEvaluation* out, double* r, bool exact);
   /// Distorted projection, with the radius clamped where the lens polynomial stops being
   /// monotone (far outside the image); the excess is subtracted from the margin.
   bool projectGuarded(const Eigen::Vector3d& p_C, Eigen::Vector2d* uv, double* margin_px) const;
@@ -124,6 +126,7 @@ class ViewObjective {
   int tag_count_ = 0;
   double valid_radius_ = 0.0;  // normalised radius up to which the distortion is trusted
   long evaluations_ = 0;
+  std::vector<double> scratch_;  // residuals of a full evaluation
 };
 
 }  // namespace samfov::fov

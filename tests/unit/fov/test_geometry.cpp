@@ -160,3 +160,56 @@ TEST(OcclusionOracle, NamesTheArmLinkThatHidesTheHoleAtTheStart) {
 
 }  // namespace
 }  // namespace samfov::fov
+
+namespace samfov::fov {
+namespace {
+
+// The culled ray test answers exactly as the plain Bullet ray test, on random sight lines at
+// random arm configurations (the culling is an exact shortcut, not an approximation).
+TEST(OcclusionOracle, CulledRayTestEqualsThePlainOne) {
+  const RobotModel& model = test::samModel();
+  const Scene scene = test::defaultScene();
+  OcclusionOracle oracle(model);
+  oracle.setTargetBox(scene.T_W_O, scene.box_size_m);
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  int hits = 0, culled_differs = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    if (trial % 100 == 0) {
+      VectorN q = test::startQ();
+      for (int i = 0; i < kDof; ++i) q[i] += 2.0 * u(rng);
+      oracle.setConfiguration(q);
+    }
+    const Eigen::Vector3d camera(u(rng), u(rng), 1.2 + u(rng));
+    // Points on the box's top face and sides.
+    Eigen::Vector3d p_O(u(rng) * 0.5, u(rng) * 0.375, 0.0);
+    Eigen::Vector3d n_O = Eigen::Vector3d::UnitZ();
+    if (trial % 3 == 1) {
+      p_O = Eigen::Vector3d(0.2, u(rng) * 0.375, -0.15 + u(rng) * 0.375);  // the +x face
+      n_O = Eigen::Vector3d::UnitX();
+    }
+    const Eigen::Vector3d p_W = scene.T_W_O * p_O, n_W = scene.T_W_O.linear() * n_O;
+    // A ray that starts or ends inside a shape is not a sight line (Bullet reports no hit for
+    // it); the camera and the targets are never inside the arm.
+    if (oracle.clearance(camera, camera, nullptr) < 0.0 ||
+        oracle.clearance(p_W, p_W, nullptr) < 0.0)
+      continue;
+    const RayHit plain = oracle.firstHit(camera, p_W);
+    int nearest = -1;
+    const double clearance = oracle.clearance(camera, p_W, &nearest);
+    const RayHit culled =
+        oracle.firstHitCulled(camera, p_W, n_W.dot(camera - p_W) > 0.0, clearance, nearest);
+    hits += plain.shape >= 0;
+    if ((plain.shape >= 0) != (culled.shape >= 0)) {
+      ++culled_differs;
+      ADD_FAILURE() << "clearance " << clearance << " plain " << plain.shape << " culled "
+                    << culled.shape << " facing " << (n_W.dot(camera - p_W) > 0.0) << " trial "
+                    << trial;
+    }
+  }
+  EXPECT_GT(hits, 300);
+  EXPECT_EQ(culled_differs, 0);
+}
+
+}  // namespace
+}  // namespace samfov::fov

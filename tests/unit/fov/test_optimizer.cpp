@@ -172,8 +172,9 @@ TEST(FovOptimizer, StatusesForNoTargetAndForTargetsBehindTheCamera) {
 }
 
 TEST(FovYawPlanner, SlowlyMovingTargetDoesNotMakeTheYawDither) {
-  // The box drifts 1 cm/s along y for 20 s; the planner re-plans at 10 Hz from the arm the
-  // controller would have (the predictor at the shaped yaw). Count yaw-target changes.
+  // The box estimate drifts 3 mm/s along y for 20 s with 1 mm of tracker jitter; the planner
+  // re-plans at 10 Hz from the arm the controller would have (the predictor at the shaped
+  // yaw). Count yaw-target changes.
   const RobotModel& model = test::samModel();
   auto changes = [&](double hysteresis) {
     FovConfig config = test::defaultFovConfig();
@@ -185,9 +186,14 @@ TEST(FovYawPlanner, SlowlyMovingTargetDoesNotMakeTheYawDither) {
     planner.reset(q);
     Scene scene = test::defaultScene();
     const Eigen::Vector3d p0 = scene.T_W_O.translation();
+    std::mt19937 rng(4);
+    std::normal_distribution<double> jitter(0.0, 0.001);
     for (int step = 0; step <= 20000; ++step) {
       const double t = step * 1e-3;
-      scene.T_W_O.translation() = p0 + Eigen::Vector3d(0.0, 0.01 * t - 0.1, 0.0);
+      if (step % 100 == 0) {
+        scene.T_W_O.translation() =
+            p0 + Eigen::Vector3d(jitter(rng), 0.003 * t - 0.03 + jitter(rng), 0.0);
+      }
       planner.update(t, q, targetsFromScene(scene));
       const ShapedReference ref = planner.advance(1e-3);
       if (step % 10 == 0) {
@@ -200,7 +206,8 @@ TEST(FovYawPlanner, SlowlyMovingTargetDoesNotMakeTheYawDither) {
   const int with = changes(test::defaultFovConfig().hysteresis);
   const int without = changes(0.0);
   EXPECT_GE(with, 1);  // it does turn to the view
-  EXPECT_LE(with, 3) << "yaw-target changes with hysteresis over 200 plans";
+  // Measured 3 (the first turn to the view, then two as the view at the target degrades).
+  EXPECT_LE(with, 4) << "yaw-target changes with hysteresis over 200 plans";
   EXPECT_GT(without, with) << "without hysteresis the target moves with every plan";
 }
 
