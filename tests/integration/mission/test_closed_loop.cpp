@@ -254,6 +254,30 @@ base_yaw_target_deg: 20
   EXPECT_NEAR(s.yaw_final_deg, 20.0, 0.4);
 }
 
+// The two admittance variants (gains admittance.damping_on) behind a second-order inner loop
+// (the propellers' torque lag, here 50 ms) and with rate noise (qd noise 1e-2 rad/s), on the
+// realistic truth: both stay sound and turn the base; the tool-tip figures are reported and
+// bounded a few times above the measured ones.
+TEST(ClosedLoop, AdmittanceVariantsBehindASecondOrderInnerLoopAndRateNoise) {
+  for (const char* variant : {"measured_rate", "commanded_rate"}) {
+    for (const char* disturbance :
+         {"sim: {base_torque_lag_s: 0.05}", "noise: {qd_std_rad_s: 1.0e-2, seed: 2}"}) {
+      const std::string text =
+          std::string("mode: admittance\nduration_s: 10\nbase_yaw_target_deg: 50\n") +
+          "gains: {yaw: {feedforward: false}, admittance: {damping_on: " + variant + "}}\n" +
+          disturbance + "\n";
+      const Scenario scenario = parseScenario(yaml::loadString(text, "admittance_variant.yaml"));
+      const RunSummary s = runScenario(scenario, RunOptions{}).summary;
+      report(std::string(variant) + " / " + disturbance, s);
+      EXPECT_EQ(s.nonfinite_count, 0);
+      EXPECT_EQ(safeSteps(s), 0);
+      EXPECT_GT(std::abs(s.yaw_final_deg), 40.0) << variant << " " << disturbance;
+      // measured 0.27 / 0.27 mm (lag), 0.63 / 0.61 mm (noise), measured / commanded rate
+      EXPECT_LT(s.ee_pos_dev_max_m, 2e-3) << variant << " " << disturbance;
+    }
+  }
+}
+
 // 60 s of simulated time on the realistic truth with extra measurement noise stays bounded.
 TEST(ClosedLoop, LongRunStaysBounded) {
   const RobotModel model = loadUrdf(defaultUrdfPath());

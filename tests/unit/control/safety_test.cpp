@@ -248,6 +248,13 @@ TEST(Allocation, StepFunctionsDoNotAllocate) {
   RobotState singular = stateAt(VectorN::Zero(), someVelocity());
   RobotState bad = good;
   bad.q[2] = std::numeric_limits<double>::quiet_NaN();
+  // The suspended platform's IMU (tilt compensation) and the observer's contact freeze.
+  RobotState tilted = good;
+  tilted.imu.valid = true;
+  tilted.imu.roll = 0.01;
+  tilted.imu.pitch = -0.005;
+  tilted.imu.roll_rate = 0.02;
+  TaskReferences contact_refs = refs;
   RobotCommand command;
   ControllerGains saturating;
   saturating.safety.effort_scale = 0.05;
@@ -267,6 +274,9 @@ TEST(Allocation, StepFunctionsDoNotAllocate) {
       statuses += static_cast<int>(velocity.step(bad, refs, command));
       statuses += static_cast<int>(naive.step(bad, refs, command));
       statuses += static_cast<int>(clipped.step(good, refs, command));
+      contact_refs.contact = (k % 2) == 0;
+      statuses += static_cast<int>(torque.step(tilted, contact_refs, command));
+      statuses += static_cast<int>(naive.step(tilted, contact_refs, command));
     }
   });
   EXPECT_EQ(counts.new_calls, 0) << "operator new calls";

@@ -172,3 +172,74 @@ TEST(Scenario, ShippedScenariosParse) {
 
 }  // namespace
 }  // namespace samfov::mission
+
+namespace samfov::mission {
+namespace {
+
+// The truth: realistic by default, `sim: {ideal: true}` the idealised loop, and every new key.
+TEST(Scenario, TheTruthIsRealisticUnlessIdeal) {
+  const Scenario real = parse("mode: torque\n");
+  EXPECT_FALSE(real.sim.ideal);
+  EXPECT_EQ(real.truth.command_latency_periods, 1);
+  EXPECT_TRUE(real.truth.suspension.enabled);
+  EXPECT_GT(real.truth.coulomb_friction_Nm[1], 0.0);
+  const Scenario ideal = parse("sim: {ideal: true}\n");
+  EXPECT_TRUE(ideal.sim.ideal);
+  EXPECT_EQ(ideal.truth.command_latency_periods, 0);
+  EXPECT_FALSE(ideal.truth.suspension.enabled);
+  EXPECT_EQ(ideal.truth.coulomb_friction_Nm.norm(), 0.0);
+  EXPECT_EQ(ideal.truth.qd_noise_std_rad_s, 0.0);
+  // Keys after ideal: true apply on top of the idealised loop.
+  const Scenario s = parse(R"(
+sim:
+  ideal: true
+  control_period_s: 0.0005
+  command_latency_periods: 2
+  measurement_latency_periods: 1
+  coulomb_friction_Nm: 0.4
+  viscous_friction_Nms: [1, 2, 3, 4, 5, 6, 7]
+  q_quantum_rad: 1.0e-5
+  base_torque_lag_s: 0.05
+  elastic_joints: {stiffness_Nm_rad: 5000, torque_bandwidth_hz: 50}
+  platform: {suspended: true, cable_length_m: 2.0, torsion_stiffness_Nm_rad: 3,
+             damper_force_limit_N: 10}
+  imu: {tilt_noise_std_deg: 0.1, tilt_bias_deg: 0.2, rate_noise_std_deg_s: 0.3, seed: 4}
+)");
+  const SimParams& t = s.truth;
+  EXPECT_DOUBLE_EQ(t.dt_s, 5e-4);
+  EXPECT_EQ(t.command_latency_periods, 2);
+  EXPECT_EQ(t.measurement_latency_periods, 1);
+  EXPECT_DOUBLE_EQ(t.coulomb_friction_Nm[0], 0.0);
+  EXPECT_DOUBLE_EQ(t.coulomb_friction_Nm[7], 0.4);
+  EXPECT_DOUBLE_EQ(t.viscous_friction_Nms[1], 1.0);
+  EXPECT_DOUBLE_EQ(t.viscous_friction_Nms[7], 7.0);
+  EXPECT_DOUBLE_EQ(t.q_quantum_rad, 1e-5);
+  EXPECT_DOUBLE_EQ(t.base_torque_lag_s, 0.05);
+  EXPECT_TRUE(t.elastic.enabled);
+  EXPECT_DOUBLE_EQ(t.elastic.stiffness_Nm_rad[6], 5000.0);
+  EXPECT_DOUBLE_EQ(t.elastic.torque_bandwidth_hz, 50.0);
+  EXPECT_TRUE(t.suspension.enabled);
+  EXPECT_DOUBLE_EQ(t.suspension.cable_length_m, 2.0);
+  EXPECT_DOUBLE_EQ(t.suspension.torsion_stiffness_Nm_rad, 3.0);
+  EXPECT_DOUBLE_EQ(t.suspension.damper_force_limit_N, 10.0);
+  EXPECT_NEAR(t.imu_tilt_noise_std_rad, 0.1 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(t.imu_tilt_bias_rad, 0.2 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(t.imu_rate_noise_std_rad_s, 0.3 * M_PI / 180.0, 1e-15);
+  EXPECT_EQ(t.imu_seed, 4u);
+}
+
+TEST(Scenario, BadTruthKeysAreErrorsByName) {
+  EXPECT_NE(errorOf("sim: {latency: 1}\n").find("latency"), std::string::npos);
+  EXPECT_NE(errorOf("sim: {platform: {cable: 1}}\n").find("cable"), std::string::npos);
+  EXPECT_NE(errorOf("sim: {imu: {bias: 1}}\n").find("bias"), std::string::npos);
+  EXPECT_NE(errorOf("sim: {command_latency_periods: 40}\n").find("command_latency_periods"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sim: {coulomb_friction_Nm: [1, 2]}\n").find("coulomb_friction_Nm"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sim: {elastic_joints: {stiffness_Nm_rad: 0}}\n").find("stiffness_Nm_rad"),
+            std::string::npos);
+  EXPECT_NE(errorOf("sim: {control_period_s: 0.5}\n").find("control_period_s"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace samfov::mission
