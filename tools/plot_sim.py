@@ -7,6 +7,8 @@ Reads RUN_DIR/log.csv (header `name [unit]`) and RUN_DIR/summary.json, writes
   RUN_DIR/fig.png         three stacked panels: base orientation, EE position deviation,
                           EE orientation deviation (the paper's layout)
   RUN_DIR/base_yaw.png, RUN_DIR/ee_pos_dev.png, RUN_DIR/ee_rot_dev.png   the same panels alone
+  RUN_DIR/platform_tilt.png  roll and pitch of the suspended platform (log columns
+                          platform_roll, platform_pitch; when the platform tilts)
 Deviations are from the true EE pose at yaw_step_at_s (the first logged row at or after it).
 Uses matplotlib's non-interactive Agg backend; exits non-zero with a one-line message on error.
 """
@@ -136,8 +138,20 @@ def main():
         ax.legend(loc="upper right", fontsize=8, ncol=4)
         ax.grid(True, alpha=0.3)
 
+    def panel_tilt(ax):
+        ax.plot(t, np.degrees(log["platform_roll"]), label="roll")
+        ax.plot(t, np.degrees(log["platform_pitch"]), label="pitch")
+        ax.set_ylabel("platform tilt [deg]")
+        ax.set_title("max |roll| {:.2f} deg, |pitch| {:.2f} deg".format(
+            float(summary.get("platform_roll_max_deg") or 0.0),
+            float(summary.get("platform_pitch_max_deg") or 0.0)), fontsize=8)
+        ax.legend(loc="upper right", fontsize=8, ncol=2)
+        ax.grid(True, alpha=0.3)
+
     panels = [("base_yaw.png", panel_yaw), ("ee_pos_dev.png", panel_pos),
               ("ee_rot_dev.png", panel_rot)]
+    tilted = ("platform_roll" in log and "platform_pitch" in log and
+              (np.any(log["platform_roll"] != 0.0) or np.any(log["platform_pitch"] != 0.0)))
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 8.0), sharex=True)
     for ax, (_, draw) in zip(axes, panels):
         draw(ax)
@@ -145,6 +159,8 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(args.run_dir, "fig.png"), dpi=120)
     plt.close(fig)
+    if tilted:
+        panels.append(("platform_tilt.png", panel_tilt))
     for name, draw in panels:
         fig, ax = plt.subplots(figsize=(7.5, 3.0))
         draw(ax)
@@ -152,7 +168,7 @@ def main():
         fig.tight_layout()
         fig.savefig(os.path.join(args.run_dir, name), dpi=120)
         plt.close(fig)
-    print("plot_sim.py: wrote fig.png, base_yaw.png, ee_pos_dev.png, ee_rot_dev.png in "
+    print("plot_sim.py: wrote fig.png, " + ", ".join(name for name, _ in panels) + " in "
           + args.run_dir)
 
 

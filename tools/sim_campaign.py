@@ -9,7 +9,8 @@ Usage: /usr/bin/python3 tools/sim_campaign.py CAMPAIGN [--samfov BIN] [--out DIR
                with and without the disturbance observer: coupling and total deviation
   timestep     control period 1 / 0.5 ms x physics substeps 4 / 16 (the Fig. 3/4 figures)
   all          every campaign above
---quick runs a short sample (CI). Each run is the Fig. 3 scenario (datasets/scenarios) with the
+--quick runs a short sample (CI); --check (margin) exits non-zero unless the Fig. 3 step is
+stable with 1 and 2 periods of command latency on both loops. Each run is the Fig. 3 scenario (datasets/scenarios) with the
 campaign's overrides; results print as Markdown tables and land in DIR/<campaign>.json.
 
 "Stable" means: no non-finite step, no safe-fallback or saturation status, the tool within
@@ -65,7 +66,7 @@ def yaml_gains(extra):
 
 def margin(args):
     base = base_scenario("fig3_torque")
-    latencies = [0, 1, 2, 3, 4] if args.quick else list(range(0, 9))
+    latencies = [0, 1, 2, 3] if args.quick else list(range(0, 13))
     rows = []
     for truth, sim in [("realistic", "sim: {command_latency_periods: %d}"),
                        ("ideal + delay", "sim: {ideal: true, command_latency_periods: %d}")]:
@@ -90,6 +91,9 @@ def margin(args):
                 break
             largest = r["latency"]
         print(f"largest stable latency ({truth}): {largest} periods")
+        if args.check and largest < 2:
+            sys.exit(f"sim_campaign.py: the Fig. 3 step is not stable with 1 and 2 periods of "
+                     f"latency ({truth}: largest stable {largest})")
     return rows
 
 
@@ -205,6 +209,7 @@ def main():
     parser.add_argument("--samfov", default=os.path.join(ROOT, "build", "bin", "samfov"))
     parser.add_argument("--out", default=None)
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--check", action="store_true")
     args = parser.parse_args()
     if args.out is None:
         args.out = tempfile.mkdtemp(prefix="samfov_campaign_")

@@ -60,6 +60,13 @@ int runSim(const SimOptions& opt) {
       optionalText(s.yaw_settle_time_s, "s").c_str(), s.yaw_overshoot_deg);
   std::printf("  EE deviation from the pose at the step: max %.4g mm, %.4g deg; final %.4g mm\n",
               s.ee_pos_dev_max_m * 1e3, s.ee_rot_dev_max_deg, s.ee_pos_dev_final_m * 1e3);
+  std::printf("  EE coupling deviation (quasi-static shift removed): %.4g mm\n",
+              s.ee_pos_coupling_max_m * 1e3);
+  if (s.platform_roll_max_deg > 0.0 || s.platform_pitch_max_deg > 0.0) {
+    std::printf(
+        "  platform: max |roll| %.3f deg, |pitch| %.3f deg, change from the step %.3f deg\n",
+        s.platform_roll_max_deg, s.platform_pitch_max_deg, s.platform_tilt_change_max_deg);
+  }
   std::printf("  EE static deviation before the step: %.4g mm (max %.4g mm), %.4g deg\n",
               s.ee_pos_dev_static_m * 1e3, s.ee_pos_dev_static_max_m * 1e3,
               s.ee_rot_dev_static_deg);

@@ -9,3 +9,9 @@ samfov_add_test(test_mission_cli
   LABELS integration TIMEOUT 300)
 # The CLI test runs build/bin/samfov.
 add_dependencies(test_mission_cli samfov)
+# CI's short sample of the campaigns (tools/sim_campaign.py): the Fig. 3 step stays stable with
+# 1 and 2 periods of command latency, on the realistic truth and on the idealised loop.
+add_test(NAME sim_campaign_margin_quick
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/sim_campaign.py margin --quick --check
+    --samfov $<TARGET_FILE:samfov> --out ${PROJECT_BINARY_DIR}/campaign_margin_quick)
+set_tests_properties(sim_campaign_margin_quick PROPERTIES LABELS integration TIMEOUT 300)

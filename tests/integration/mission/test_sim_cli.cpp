@@ -84,13 +84,16 @@ TEST_F(SimCli, ShortRunWritesLogSummaryAndPlots) {
   EXPECT_TRUE(fs::exists(run / "base_yaw.png"));
   EXPECT_TRUE(fs::exists(run / "ee_pos_dev.png"));
   EXPECT_TRUE(fs::exists(run / "ee_rot_dev.png"));
+  EXPECT_TRUE(fs::exists(run / "platform_tilt.png"));  // the realistic truth's platform swings
   // 1.5 s at 1 kHz, one row every 10 steps, plus the header.
   const std::string log = slurp(run / "log.csv");
   EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 151);
   EXPECT_EQ(log.rfind("t [s],q0 [rad],", 0), 0u);
+  EXPECT_NE(log.find(",platform_roll [rad],platform_pitch [rad]\n"), std::string::npos);
   const std::string summary = slurp(run / "summary.json");
   for (const char* key : {"\"ee_pos_dev_max_m\"", "\"yaw_settle_time_s\"", "\"real_time_factor\"",
-                          "\"status_counts\"", "\"tau_abs_max\""}) {
+                          "\"status_counts\"", "\"tau_abs_max\"", "\"ee_pos_coupling_max_m\"",
+                          "\"platform_roll_max_deg\""}) {
     EXPECT_NE(summary.find(key), std::string::npos) << key;
   }
   EXPECT_NE(o.out.find("real time"), std::string::npos) << o.out;
