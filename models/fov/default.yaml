@@ -7,8 +7,10 @@
 # h() is a C1 hinge: 0 while a quantity is comfortably inside its margin, quadratic near it,
 # linear beyond.
 weights:
-  hidden: 10.0              # fraction of features cam0 cannot see (arm/peg/platform/box ray hit,
-                            # out of the image, behind the camera); a step function
+  hidden: 10.0              # what cam0 cannot see, as the mean over the targets of the fraction
+                            # lost: tags not wholly visible (one hidden corner and the detector
+                            # loses the tag), hole rim/centre points hidden (arm/peg/platform/box
+                            # ray hit, out of the image, behind the camera); a step function
   clearance: 2.0            # h(1 - clearance / clearance_safe_m) per sight line: the smooth
                             # counterpart of `hidden` (negative clearance inside a capsule)
   in_frame: 5.0             # h(1 - margin / in_frame_px) per feature, distorted pixels
@@ -22,6 +24,8 @@ weights:
 features:
   hole_rim_points: 16       # points on the hole's mouth circle (plus its centre)
 margins:
+  visible_clearance_m: 0.01 # `hidden` counts a visible feature as seen only with this clearance
+  visible_margin_px: 10.0   # from every link and this margin to the image border (robustness)
   clearance_safe_m: 0.05    # sight lines closer than this to a link capsule start to cost
   in_frame_px: 40.0         # features closer than this to the image border start to cost
   box_size_ref_px: 300.0    # box top-face image diagonal below which the view is "small"
@@ -39,10 +43,8 @@ solver:
   yaw_min_deg: -180.0       # searched range, intersected with the base joint limits
   yaw_max_deg: 180.0
   hysteresis: 0.6           # a new optimum must beat the incumbent's score by this much: about
-                            # two features' `hidden` steps (10/37 each in the default scene),
-                            # since the peg covers and uncovers rim points as anything moves
+                            # two hole points' `hidden` steps (0.5 * 10 / 17 each in the default
+                            # scene), since the peg covers and uncovers rim points as anything moves
 predictor:
   step_deg: 10.5            # RK4 continuation step of the arm predictor (yaw): one per grid
                             # cell; 0.025 deg worst joint error against 0.1 deg steps over +-150 deg
-  base_mode: torque         # weighting of the null-space flow: torque (M) | admittance (M_a)
-  admittance_inertia: 7.2   # M_adm of (21), kg m^2 (admittance only)

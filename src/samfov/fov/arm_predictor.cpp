@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "samfov/model/dynamics.hpp"
 #include "samfov/model/kinematics.hpp"
 
 namespace samfov::fov {
@@ -50,36 +49,20 @@ void ArmPredictor::reset(const VectorN& q_start) noexcept {
   T_W_E_held_ = framePose(model_, data_, model_.ee_frame);
 }
 
-bool ArmPredictor::weightingInverse(const VectorN& q, MatrixN* W_inv) noexcept {
-  MatrixN M = computeMassMatrix(model_, data_, q);
-  if (options_.admittance_weighting) {
-    // M_a = blkdiag(M_adm, M_m): the admittance decouples the base from the arm (21)-(22).
-    M.row(0).setZero();
-    M.col(0).setZero();
-    M(0, 0) = options_.admittance_inertia;
-  }
-  const Eigen::LLT<MatrixN> llt(M);
-  if (llt.info() != Eigen::Success) return false;
-  *W_inv = llt.solve(MatrixN::Identity());
-  return W_inv->allFinite();
-}
-
 bool ArmPredictor::flowDirection(const VectorN& q, VectorN* dq_dpsi) noexcept {
-  MatrixN W_inv;
-  if (!weightingInverse(q, &W_inv)) return false;
   forwardKinematics(model_, data_, q);
   Matrix6N J1;
   frameBodyJacobian(model_, data_, model_.ee_frame, J1);
-  // d = (I - J1^{M+} J1) W^-1 e_0, with J1^{M+} = W^-1 J1^T (J1 W^-1 J1^T)^-1 (7).
-  const Matrix6 A = J1 * W_inv * J1.transpose();
-  const Eigen::LDLT<Matrix6> ldlt(A);
-  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return false;
-  const VectorN w0 = W_inv.col(0);
-  const VectorN d = w0 - W_inv * J1.transpose() * ldlt.solve(J1 * w0);
-  // d[0] = e_0^T d > 0 for a positive-definite W (a projected energy); a tiny value means
-  // the base cannot turn without the tool.
-  if (!(d[0] > 1e-9 * W_inv(0, 0))) return false;
-  *dq_dpsi = d / d[0];
+  // [J1; e_E1^T] dq = 0 with dq[0] = 1: solve for the other seven joint rates.
+  Eigen::Matrix<double, 7, 7> A = Eigen::Matrix<double, 7, 7>::Zero();
+  Eigen::Matrix<double, 7, 1> b = Eigen::Matrix<double, 7, 1>::Zero();
+  A.topRows<6>() = J1.rightCols<7>();
+  A(6, kElbowJoint - 1) = 1.0;
+  b.head<6>() = -J1.col(0);
+  const Eigen::PartialPivLU<Eigen::Matrix<double, 7, 7>> lu(A);
+  if (!(std::abs(lu.determinant()) > 1e-12)) return false;
+  (*dq_dpsi)[0] = 1.0;
+  dq_dpsi->tail<7>() = lu.solve(b);
   return dq_dpsi->allFinite();
 }
 
@@ -96,19 +79,20 @@ bool ArmPredictor::correct(VectorN& q, double* position_error, double* rotation_
         (it == kMaxIterations || (*position_error < 1e-10 && *rotation_error < 1e-10)))
       return true;
     frameBodyJacobian(model_, data_, model_.ee_frame, J1);
-    // The yaw is the parameter, not a correction: weight with the arm block of M_w alone
-    // (M_aa^-1, zero coupling to the base) and drop the base column, so dq[0] = 0 exactly.
-    MatrixN M = computeMassMatrix(model_, data_, q);
-    M.row(0).setZero();
-    M.col(0).setZero();
-    M(0, 0) = 1.0;
-    const Eigen::LLT<MatrixN> llt(M);
-    if (llt.info() != Eigen::Success) return false;
-    const MatrixN W_inv = llt.solve(MatrixN::Identity());
-    J1.col(0).setZero();
-    const Eigen::LDLT<Matrix6> ldlt(J1 * W_inv * J1.transpose());
-    if (ldlt.info() != Eigen::Success) return false;
-    q += W_inv * J1.transpose() * ldlt.solve(e);
+    // The yaw is the parameter and E1 is held: the six other arm joints correct (a square
+    // Newton step).
+    Matrix6 A;
+    int c = 0;
+    for (int j = 1; j < kDof; ++j) {
+      if (j != kElbowJoint) A.col(c++) = J1.col(j);
+    }
+    const Eigen::PartialPivLU<Matrix6> lu(A);
+    if (!(std::abs(lu.determinant()) > 1e-12)) return false;
+    const Vector6 dq = lu.solve(e);
+    c = 0;
+    for (int j = 1; j < kDof; ++j) {
+      if (j != kElbowJoint) q[j] += dq[c++];
+    }
   }
 }
 

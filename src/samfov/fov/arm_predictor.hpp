@@ -3,17 +3,18 @@
 /// Which arm configuration the hierarchical controller reaches when it turns the base to a yaw
 /// psi while holding the tool tip.
 ///
-/// Not any inverse-kinematics solution: with the tool held (nu_1 = V1 = 0) and task 3 damping
-/// nu_3 to zero, the joints move along the task-2 column of Jbar^-1 (DESIGN.md, Field of view),
-///   dq/dpsi = d / d[0],  d = Jbar^-1 e_6 ~ M_w^-1 N_2 e_0 = (I - J1^{M+} J1) M_w^-1 e_0,
-/// the dynamically consistent null-space image of a pure yaw torque (eqs. 7-9, with M_w = M in
-/// torque mode and M_a = blkdiag(M_adm, M_m) in admittance mode). The predictor integrates this
-/// flow in psi with RK4 (continuation: it stays on the branch the controller is on, and E1 moves
-/// only as the flow moves it), and after each step pulls the tool tip back onto its held pose by
-/// an M_w-weighted Gauss-Newton correction with the yaw locked (which removes integration drift
-/// without moving along the self-motion). A yaw at which a joint comes within the limit margin,
-/// or at which the flow degenerates (d[0] ~ 0: the yaw cannot turn without the tool), is
-/// infeasible, and so is every yaw beyond it.
+/// Not any inverse-kinematics solution: the controller's desired joint velocity is the one with
+/// V1 = 0 (tool held), V2 = the yaw rate and V3 = qd[E1] = 0 (task 3 damps E1 towards rest;
+/// HierarchicalController builds nu_d from exactly these, eqs. 18-20). With 8 joints that
+/// leaves one direction per yaw rate, the self-motion with E1 held,
+///   dq/dpsi = d,  [J1; e_E1^T] d = 0,  d[0] = 1.
+/// The predictor integrates this flow in psi with RK4 (continuation: it stays on the branch the
+/// controller is on), and after each step pulls the tool tip back onto its held pose by Newton
+/// steps on the six other arm joints (yaw and E1 fixed), which removes integration drift. A yaw
+/// at which a joint comes within the limit margin, or at which the flow degenerates (the
+/// 7x7 system is singular: the yaw cannot turn without the tool or E1), is infeasible, and so
+/// is every yaw beyond it. Checked against the closed loop in the simulator
+/// (tests/integration/fov/test_sim_prediction.cpp).
 ///
 /// Allocation-free and noexcept after construction.
 
@@ -27,9 +28,6 @@ struct ArmPredictorOptions {
   double max_step_rad = 0.183259571459405;  // 10.5 deg of yaw per RK4 step
   double limit_margin_rad = 0.05;           // stay this far inside the URDF limits
   int corrector_iterations = 1;  // Newton steps at least; more until the error is below 1e-10
-  /// Weighting: false -> M (torque base); true -> M_a with this base inertia (admittance).
-  bool admittance_weighting = false;
-  double admittance_inertia = 7.2;
 };
 
 enum class PredictionStatus {
@@ -75,7 +73,6 @@ class ArmPredictor {
 
  private:
   bool correct(VectorN& q, double* position_error, double* rotation_error) noexcept;
-  bool weightingInverse(const VectorN& q, MatrixN* W_inv) noexcept;
 
   const RobotModel& model_;
   ArmPredictorOptions options_;

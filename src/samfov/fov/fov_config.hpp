@@ -31,6 +31,10 @@ struct FovWeights {
 struct FovConfig {
   FovWeights weights;
   int hole_rim_points = 16;
+  /// A visible feature counts as seen in the `hidden` term only with this clearance from every
+  /// capsule (m) and this margin to the image border (px).
+  double visible_clearance_m = 0.01;
+  double visible_margin_px = 10.0;
   /// Sight lines closer to a capsule than this (m) start to cost (clearance hinge).
   double clearance_safe_m = 0.05;
   /// Features closer to the image border than this (distorted px) start to cost.
@@ -60,9 +64,6 @@ struct FovConfig {
   double yaw_max_rad = 3.14159265358979;
   /// Arm predictor continuation step (rad of yaw).
   double predictor_step_rad = 0.183259571459405;  // 10.5 deg: one RK4 step per grid cell
-  /// Weighting of the predictor's null-space flow: "torque" (M) or "admittance" (M_a).
-  std::string base_mode = "torque";
-  double admittance_inertia = 7.2;  // M_adm of (21), kg m^2
   /// A new optimum must beat the incumbent yaw's score by this much before the yaw moves.
   double hysteresis = 0.6;
 };

@@ -67,8 +67,11 @@ FovConfig loadFovConfig(const std::string& path) {
   }
   if (root.has("margins")) {
     const yaml::Node m = root["margins"];
-    m.requireOnlyKeys({"clearance_safe_m", "in_frame_px", "box_size_ref_px", "hole_size_ref_px",
-                       "joint_safe_deg", "joint_limit_deg", "hinge_smoothing"});
+    m.requireOnlyKeys({"visible_clearance_m", "visible_margin_px", "clearance_safe_m",
+                       "in_frame_px", "box_size_ref_px", "hole_size_ref_px", "joint_safe_deg",
+                       "joint_limit_deg", "hinge_smoothing"});
+    readNonNegative(m, "visible_clearance_m", c.visible_clearance_m);
+    readNonNegative(m, "visible_margin_px", c.visible_margin_px);
     readPositive(m, "clearance_safe_m", c.clearance_safe_m);
     readPositive(m, "in_frame_px", c.in_frame_margin_px);
     readPositive(m, "box_size_ref_px", c.box_size_ref_px);
@@ -117,20 +120,13 @@ FovConfig loadFovConfig(const std::string& path) {
   }
   if (root.has("predictor")) {
     const yaml::Node p = root["predictor"];
-    p.requireOnlyKeys({"step_deg", "base_mode", "admittance_inertia"});
+    p.requireOnlyKeys({"step_deg"});
     if (p.has("step_deg")) {
       const yaml::Node n = p["step_deg"];
       const double deg = n.asDouble();
       if (!(deg > 0.0 && deg <= 30.0)) n.fail("expected a step in (0, 30] deg");
       c.predictor_step_rad = deg * kDegToRad;
     }
-    if (p.has("base_mode")) {
-      c.base_mode = p["base_mode"].asString();
-      if (c.base_mode != "torque" && c.base_mode != "admittance") {
-        p["base_mode"].fail("expected 'torque' or 'admittance', got '" + c.base_mode + "'");
-      }
-    }
-    readPositive(p, "admittance_inertia", c.admittance_inertia);
   }
   return c;
 }

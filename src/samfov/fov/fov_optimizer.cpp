@@ -14,8 +14,6 @@ ArmPredictorOptions predictorOptions(const FovConfig& c) {
   ArmPredictorOptions o;
   o.max_step_rad = c.predictor_step_rad;
   o.limit_margin_rad = c.joint_limit_margin_rad;
-  o.admittance_weighting = c.base_mode == "admittance";
-  o.admittance_inertia = c.admittance_inertia;
   return o;
 }
 
@@ -281,10 +279,11 @@ FovResult FovOptimizer::solve(const VectorN& q, const ViewTargets& targets,
     incumbent_ok = p.ok();
     if (incumbent_ok) {
       q_incumbent = p.q;
-      objective_.evaluate(p.q, psi0, &incumbent_view, false);
+      objective_.evaluate(p.q, psi0, &incumbent_view, false, false);
     }
   } else {
     incumbent_ok = at_current.ok();
+    objective_.evaluate(q, psi0, &incumbent_view, false, false);
   }
   result.score_incumbent = incumbent_view.score;
   const bool keep = incumbent_ok && (best_score < incumbent_view.score + config_.hysteresis ||

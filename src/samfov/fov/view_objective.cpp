@@ -89,8 +89,8 @@ bool ViewObjective::projectGuarded(const Eigen::Vector3d& p_C, Eigen::Vector2d* 
 }
 
 void ViewObjective::evaluate(const VectorN& q, double psi_reference, ViewEvaluation* out,
-                             bool exact) {
-  compute(q, psi_reference, out, nullptr, exact);
+                             bool exact, bool robust) {
+  compute(q, psi_reference, out, nullptr, exact, robust);
 }
 
 void ViewObjective::residuals(const VectorN& q, double psi_reference, double* r) {
@@ -98,7 +98,7 @@ void ViewObjective::residuals(const VectorN& q, double psi_reference, double* r)
 }
 
 void ViewObjective::compute(const VectorN& q, double psi_reference, ViewEvaluation* out, double* r,
-                            bool exact) {
+                            bool exact, bool robust_scoring) {
   ++evaluations_;
   const FovWeights& w = config_.weights;
   const bool full = out != nullptr;
@@ -153,7 +153,46 @@ void ViewObjective::compute(const VectorN& q, double psi_reference, ViewEvaluati
       (v.visible ? out->visible_count : out->hidden_count)++;
     }
   }
-  if (full && n > 0) terms.hidden = w.hidden * out->hidden_count / static_cast<double>(n);
+  if (full && n > 0) {
+    // A tag with one feature hidden is not detected: the tags count whole, each 1/T of the
+    // tag group; the hole (an ellipse fit survives a partly hidden rim) counts by features.
+    // With both targets known, each group weighs half.
+    // Scored as seen only with a margin: at the edge of a visibility plateau (where the
+    // yaw-change cost would otherwise park the optimum) any motion would lose the feature.
+    auto robust = [this, robust_scoring](const FeatureView& v) {
+      return v.visible && (!robust_scoring || (v.clearance_m >= config_.visible_clearance_m &&
+                                               v.margin_px >= config_.visible_margin_px));
+    };
+    int tags_lost = 0, hole_hidden = 0, hole_features = 0;
+    int last_tag = -1;
+    bool tag_lost = false;
+    for (int i = 0; i <= n; ++i) {
+      const bool tag_feature = i < n && features_[i].tag_id >= 0;
+      if (i == n || !tag_feature || features_[i].tag_id != last_tag) {
+        if (last_tag >= 0 && tag_lost) ++tags_lost;
+        last_tag = tag_feature ? features_[i].tag_id : -1;
+        tag_lost = false;
+      }
+      if (i == n) break;
+      if (tag_feature) {
+        tag_lost = tag_lost || !robust(out->features[i]);
+      } else {
+        ++hole_features;
+        hole_hidden += !robust(out->features[i]);
+      }
+    }
+    double lost = 0.0;
+    int groups = 0;
+    if (tag_count_ > 0) {
+      lost += static_cast<double>(tags_lost) / tag_count_;
+      ++groups;
+    }
+    if (hole_features > 0) {
+      lost += static_cast<double>(hole_hidden) / hole_features;
+      ++groups;
+    }
+    terms.hidden = groups > 0 ? w.hidden * lost / groups : 0.0;
+  }
 
   // Viewing angle of every tag (its centre feature carries the normal).
   const double sqrt_tag = tag_count_ > 0 ? 1.0 / std::sqrt(static_cast<double>(tag_count_)) : 0.0;

@@ -15,9 +15,12 @@
 ///               (2 components each: cost w_a (2 - cos_x - cos_y)), sqrt(w_h) h(a x b) (a
 ///               mirrored mapping has a x b > 0 in (u right, v down));
 ///   joint_limits r = sqrt(w/8) h(1 - m_i / m_safe);   yaw_change r = sqrt(w) (psi - psi_0);
-/// with the C1 hinge h(x) = 0 (x <= 0), x^2 / 2d (x < d), x - d/2. `hidden` = w * (fraction of
-/// features not visible: occluded by a Bullet ray test, out of the image, or behind the camera)
-/// is a step function and is left out of the residuals.
+/// with the C1 hinge h(x) = 0 (x <= 0), x^2 / 2d (x < d), x - d/2. `hidden` = w * the mean,
+/// over the known targets, of the fraction lost: tags not wholly visible (one hidden corner
+/// and the detector loses the tag), hole features not visible (a feature is not visible when a
+/// Bullet ray test hits a shape, or it is out of the image or behind the camera). It is a step
+/// function and is left out of the residuals. A feature counts as seen there only with
+/// FovConfig::visible_clearance_m and visible_margin_px to spare.
 
 #include <memory>
 #include <string>
@@ -96,7 +99,12 @@ class ViewObjective {
   /// term measures from. `exact`: a Bullet ray test for every feature in the image (the first
   /// shape hit is named); otherwise OcclusionOracle::firstHitCulled (same visibility, cheaper:
   /// the search uses it).
-  void evaluate(const VectorN& q, double psi_reference, ViewEvaluation* out, bool exact = true);
+  /// `robust` = false scores every visible feature as seen (no visible_clearance_m /
+  /// visible_margin_px): the solver scores the incumbent yaw so, which makes the hysteresis a
+  /// Schmitt trigger on each feature (a feature must clear the margin to win a new yaw, but
+  /// keeps the current one until it is really lost).
+  void evaluate(const VectorN& q, double psi_reference, ViewEvaluation* out, bool exact = true,
+                bool robust = true);
   /// The smooth residuals only (no ray tests), in a fixed layout of residualCount() entries.
   void residuals(const VectorN& q, double psi_reference, double* r);
   int residualCount() const;
@@ -109,7 +117,8 @@ class ViewObjective {
   long evaluationCount() const { return evaluations_; }
 
  private:
-  void compute(const VectorN& q, double psi_reference, ViewEvaluation* out, double* r, bool exact);
+  void compute(const VectorN& q, double psi_reference, ViewEvaluation* out, double* r, bool exact,
+               bool robust_scoring = true);
   /// Distorted projection, with the radius clamped where the lens polynomial stops being
   /// monotone (far outside the image); the excess is subtracted from the margin.
   bool projectGuarded(const Eigen::Vector3d& p_C, Eigen::Vector2d* uv, double* margin_px) const;

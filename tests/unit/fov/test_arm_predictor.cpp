@@ -35,27 +35,29 @@ TEST(ArmPredictor, HoldsTheToolTipOverTheFollowableYawRange) {
   }
 }
 
-TEST(ArmPredictor, FlowIsTheTaskTwoColumnOfTheControllersJbarInverse) {
+// The controller's desired self-motion for a yaw rate: V1 = 0 and V3 = qd[E1] = 0, built from
+// its own decoupling (Jbar^-1 columns of tasks 2 and 3, an independent implementation): the
+// task-2 column plus the task-3 column that cancels its E1 rate.
+TEST(ArmPredictor, FlowIsTheControllersDesiredSelfMotion) {
   const RobotModel& model = test::samModel();
   for (BaseMode mode : {BaseMode::kTorque, BaseMode::kVelocity}) {
-    ControllerGains gains;
-    HierarchicalController controller(model, gains, mode);
-    ArmPredictorOptions options;
-    options.admittance_weighting = mode == BaseMode::kVelocity;
-    options.admittance_inertia = gains.admittance.inertia;
-    ArmPredictor predictor(model, options);
+    HierarchicalController controller(model, ControllerGains{}, mode);
+    ArmPredictor predictor(model);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-0.3, 0.3);
     for (int trial = 0; trial < 20; ++trial) {
       VectorN q = test::startQ();
       for (int i = 0; i < kDof; ++i) q[i] += u(rng);
       ASSERT_EQ(controller.computeDecoupling(q, VectorN::Zero()), ControlStatus::kOk);
-      const VectorN column = controller.workspace().Jbar_inv.col(kTask2Row);
-      const VectorN expected = column / column[0];
+      const VectorN c2 = controller.workspace().Jbar_inv.col(kTask2Row);
+      const VectorN c3 = controller.workspace().Jbar_inv.col(kTask3Row);
+      VectorN expected = c2 - c3 * (c2[kElbowJoint] / c3[kElbowJoint]);
+      expected /= expected[0];
       VectorN flow;
       ASSERT_TRUE(predictor.flowDirection(q, &flow));
-      EXPECT_LT((flow - expected).cwiseAbs().maxCoeff(), 1e-9)
+      EXPECT_LT((flow - expected).cwiseAbs().maxCoeff(), 1e-8)
           << "mode " << static_cast<int>(mode) << " trial " << trial;
+      EXPECT_EQ(flow[kElbowJoint], 0.0);
     }
   }
 }

@@ -238,7 +238,8 @@ TEST(FovConfig, FileErrorsNameTheFieldAndDefaultsMatchTheShippedFile) {
   expectError("weights: {hidden: .nan}\n", "weights.hidden");
   expectError("solver: {grid_samples: 2}\n", "grid_samples");
   expectError("joystick: {frame: camera}\n", "joystick.frame");
-  expectError("predictor: {base_mode: velocity}\n", "base_mode");
+  expectError("predictor: {base_mode: torque}\n", "base_mode");
+  expectError("predictor: {step_deg: 0}\n", "step_deg");
   expectError("[1, 2]\n", "map");
   expectError("weights: {hidden: [1\n", "");
   EXPECT_THROW(loadFovConfig(dir + "/does_not_exist.yaml"), Error);
