@@ -128,6 +128,33 @@ void BM_HierarchicalStep(benchmark::State& bench) {
 BENCHMARK_TEMPLATE(BM_HierarchicalStep, samfov::BaseMode::kTorque);
 BENCHMARK_TEMPLATE(BM_HierarchicalStep, samfov::BaseMode::kVelocity);
 
+// The cost of the additions of issue 10: the disturbance observer and the IMU tilt compensation
+// (torque mode; with_observer false is the paper's law alone).
+void BM_HierarchicalStepAdditions(benchmark::State& bench, bool with_observer, bool with_imu) {
+  samfov::ControllerGains gains;
+  gains.observer.enabled = with_observer;
+  samfov::HierarchicalController controller(model(), gains, samfov::BaseMode::kTorque);
+  auto s = states();
+  for (auto& st : s) {
+    st.imu.valid = with_imu;
+    st.imu.roll = 0.01;
+    st.imu.pitch = -0.005;
+    st.imu.roll_rate = 0.02;
+  }
+  samfov::RobotData data;
+  const samfov::TaskReferences refs = samfov::holdCurrentReferences(model(), data, s[0].q);
+  samfov::RobotCommand command;
+  int k = 0;
+  for (auto _ : bench) {
+    controller.step(s[k & 3], refs, command);
+    benchmark::DoNotOptimize(command);
+    ++k;
+  }
+}
+BENCHMARK_CAPTURE(BM_HierarchicalStepAdditions, paper_law, false, false);
+BENCHMARK_CAPTURE(BM_HierarchicalStepAdditions, observer, true, false);
+BENCHMARK_CAPTURE(BM_HierarchicalStepAdditions, observer_imu, true, true);
+
 void BM_NaiveStep(benchmark::State& bench) {
   samfov::NaiveController controller(model(), samfov::ControllerGains{}, samfov::BaseMode::kTorque);
   const auto s = states();

@@ -18,8 +18,8 @@ const samfov::RobotModel& samModel() {
 }
 
 void BM_SimTenSeconds(benchmark::State& state, samfov::BaseMode mode, bool with_scene,
-                      bool joint_limits = true) {
-  samfov::SimParams params;
+                      bool joint_limits = true, bool realistic = false) {
+  samfov::SimParams params = realistic ? samfov::realisticSimParams() : samfov::SimParams();
   params.joint_position_limits = joint_limits;
   params.substeps = static_cast<int>(state.range(0));
   params.base_mode = mode;
@@ -60,6 +60,11 @@ BENCHMARK_CAPTURE(BM_SimTenSeconds, velocity, samfov::BaseMode::kVelocity, false
     ->Arg(4)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_SimTenSeconds, torque_scene, samfov::BaseMode::kTorque, true)
+    ->Arg(4)
+    ->Unit(benchmark::kMillisecond);
+
+// The realistic truth (latency, friction motors, quantisation, the suspension's two extra links).
+BENCHMARK_CAPTURE(BM_SimTenSeconds, torque_realistic, samfov::BaseMode::kTorque, false, true, true)
     ->Arg(4)
     ->Unit(benchmark::kMillisecond);
 
