@@ -39,7 +39,7 @@ solver:
   grid_samples: 36          # coarse grid over [yaw_min_deg, yaw_max_deg] (full objective)
   refine_candidates: 3      # best grid local maxima refined: a scan, then Ceres
   fine_step_deg: 0.5        # the scan's step over the candidate's two grid cells
-  refine_max_iterations: 15
+  refine_max_iterations: 5  # Ceres iterations per candidate (each costs 3 evaluations)
   yaw_min_deg: -180.0       # searched range, intersected with the base joint limits
   yaw_max_deg: 180.0
   hysteresis: 0.6           # a new optimum must beat the incumbent's score by this much: about

@@ -58,7 +58,7 @@ struct FovConfig {
   /// grid cells before Ceres polishes the best scan sample: the `hidden` term is a step
   /// function that the smooth residuals cannot see.
   double fine_step_rad = 0.00872664625997165;  // 0.5 deg
-  int refine_max_iterations = 15;
+  int refine_max_iterations = 5;
   /// Yaw range searched (rad), intersected with the base joint limits.
   double yaw_min_rad = -3.14159265358979;
   double yaw_max_rad = 3.14159265358979;

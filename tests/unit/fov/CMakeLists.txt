@@ -5,3 +5,7 @@ samfov_add_test(test_fov_geometry SOURCES test_geometry.cpp
 target_compile_definitions(test_fov_geometry PRIVATE BT_USE_DOUBLE_PRECISION)
 samfov_add_test(test_fov_predictor SOURCES test_arm_predictor.cpp DEPS samfov::fov)
 samfov_add_test(test_fov_optimizer SOURCES test_optimizer.cpp DEPS samfov::fov TIMEOUT 300)
+find_package(nlohmann_json REQUIRED)
+samfov_add_test(test_fov_cli SOURCES test_cli_fov.cpp DEPS nlohmann_json::nlohmann_json)
+target_include_directories(test_fov_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
+add_dependencies(test_fov_cli samfov)
