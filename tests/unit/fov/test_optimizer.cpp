@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iostream>
 #include <random>
 
 #include "fov_test_util.hpp"
@@ -205,8 +206,11 @@ TEST(FovYawPlanner, SlowlyMovingTargetDoesNotMakeTheYawDither) {
   };
   const int with = changes(test::defaultFovConfig().hysteresis);
   const int without = changes(0.0);
+  std::cout << "yaw-target changes over 200 plans: " << with << " with hysteresis, " << without
+            << " without\n";
   EXPECT_GE(with, 1);  // it does turn to the view
-  // Measured 3 (the first turn to the view, then two as the view at the target degrades).
+  // Measured 2 (the first turn to the view, then one as the view at the target degrades);
+  // 12 without hysteresis.
   EXPECT_LE(with, 4) << "yaw-target changes with hysteresis over 200 plans";
   EXPECT_GT(without, with) << "without hysteresis the target moves with every plan";
 }
