@@ -10,7 +10,7 @@ if(TARGET samfov_render)
   target_include_directories(test_fov_render_judge PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/fov)
   if(TARGET samfov_mission)
     samfov_add_test(test_fov_sim_prediction SOURCES test_sim_prediction.cpp
-      DEPS samfov::fov samfov::render samfov::mission
+      DEPS samfov::fov samfov::render samfov::mission samfov::sim
       LABELS integration TIMEOUT 900)
     target_include_directories(test_fov_sim_prediction PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/fov)
   endif()

@@ -21,8 +21,8 @@ struct DetectedView {
   RenderResult render;
 };
 
-inline DetectedView detectInRender(const Scene& scene, const VectorN& q) {
-  const RobotModel& model = samModel();
+inline DetectedView detectInRender(const Scene& scene, const VectorN& q,
+                                   const RobotModel& model = samModel()) {
   const CameraModel cam = cam0();
   RobotData data;
   const Eigen::Isometry3d T_W_C = cameraPoseInWorld(model, data, q, cam);
