@@ -100,6 +100,8 @@ struct SimParams {
   /// deflection delta = theta - q, and the torque loop (apparent motor inertia B = K / omega^2)
   /// gives  delta_dd = omega^2 (tau_cmd / K - delta) - 2 zeta omega delta_d - q_dd:
   /// with the link clamped, tau_j follows tau_cmd as a second-order low-pass of bandwidth omega.
+  /// Measured (README): with 80 Hz the Fig. 3 step turns the tool by 4.8 deg about the peg axis
+  /// (the controller's observer and wrist impedance against the A6 loop's lag); 200 Hz is as rigid.
   struct ElasticJoints {
     bool enabled = false;
     /// Joint stiffness K per arm joint (A1, A2, E1, A3, A4, A5, A6), Nm/rad. Assumed values of
@@ -118,7 +120,9 @@ struct SimParams {
   /// tau_yaw -= torsion_stiffness (yaw - yaw at reset()) + torsion_damping yaw_rate. An
   /// oscillation-damping controller (the platform's propellers, as the paper assumes) pushes the
   /// platform horizontally: tau_roll/pitch = clip(-K angle - D rate, +-force_limit * cable_length),
-  /// from the true tilt. reset() starts the platform at the static tilt of its configuration.
+  /// from the true tilt. reset() starts the platform at the static tilt of its configuration
+  /// (0.90 deg roll, 0.54 deg pitch at the scenarios' default q; the Fig. 3 step changes it by
+  /// 0.95 deg as the arm's COM moves around the yaw axis).
   struct Suspension {
     bool enabled = false;
     double cable_length_m = 1.0;            // S to the yaw-joint origin (assumed for SAM)
