@@ -574,8 +574,12 @@ struct BulletSimulator::Impl {
     m.imu = PlatformImu();
     if (off == 2) {
       m.imu.valid = true;
-      m.imu.roll = tilt.roll + imu_bias_roll + params.imu_tilt_noise_std_rad * normal(imu_rng);
-      m.imu.pitch = tilt.pitch + imu_bias_pitch + params.imu_tilt_noise_std_rad * normal(imu_rng);
+      // The bias lives in the sensor (platform) frame: it turns with the yaw.
+      const double c = std::cos(q[0]), s = std::sin(q[0]);
+      const double bias_roll = c * imu_bias_roll - s * imu_bias_pitch;
+      const double bias_pitch = s * imu_bias_roll + c * imu_bias_pitch;
+      m.imu.roll = tilt.roll + bias_roll + params.imu_tilt_noise_std_rad * normal(imu_rng);
+      m.imu.pitch = tilt.pitch + bias_pitch + params.imu_tilt_noise_std_rad * normal(imu_rng);
       m.imu.roll_rate = tilt.roll_rate + params.imu_rate_noise_std_rad_s * normal(imu_rng);
       m.imu.pitch_rate = tilt.pitch_rate + params.imu_rate_noise_std_rad_s * normal(imu_rng);
     }

@@ -4,6 +4,7 @@
 // oscillation damper, the IMU's noise and bias, and the series-elastic joints.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -176,8 +177,10 @@ TEST(RealisticTruth, OscillationDamperDampsTheSwing) {
   EXPECT_GT(amplitude[0], 10.0 * amplitude[1]);
 }
 
-// The IMU: the measured tilt is the truth plus a constant bias of +-imu_tilt_bias_rad and white
-// noise of imu_tilt_noise_std_rad (sample statistics over 4000 periods).
+// The IMU: the measured tilt is the truth plus a constant bias of +-imu_tilt_bias_rad per axis in
+// the platform's frame (turned by the yaw into the suspension angles) and white noise of
+// imu_tilt_noise_std_rad (sample statistics over 4000 periods, the arm falling and the base
+// turning under the reaction).
 TEST(RealisticTruth, ImuNoiseAndBias) {
   SimParams params;
   params.suspension.enabled = true;
@@ -185,19 +188,29 @@ TEST(RealisticTruth, ImuNoiseAndBias) {
   params.imu_tilt_bias_rad = 1e-3;
   BulletSimulator sim(samModel(), params);
   sim.reset(bentPose());
-  double sum = 0.0, sum_sq = 0.0;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  double sum_sq = 0.0;
   const int n = 4000;
+  double yaw_span = 0.0;
   for (int k = 0; k < n; ++k) {
     const RobotState state = sim.read();
     ASSERT_TRUE(state.imu.valid);
-    const double e = state.imu.roll - sim.platformTilt().roll;
-    sum += e;
-    sum_sq += e * e;
+    const Eigen::Vector2d e(state.imu.roll - sim.platformTilt().roll,
+                            state.imu.pitch - sim.platformTilt().pitch);
+    const double yaw = sim.trueQ()[0];
+    yaw_span = std::max(yaw_span, std::abs(yaw - bentPose()[0]));
+    const Eigen::Vector2d e_B = Eigen::Rotation2Dd(-yaw) * e;  // back into the platform's axes
+    sum += e_B;
+    sum_sq += e_B.squaredNorm();
     sim.advance();
   }
-  const double mean = sum / n;
-  const double std_dev = std::sqrt(sum_sq / n - mean * mean);
-  EXPECT_NEAR(std::abs(mean), params.imu_tilt_bias_rad, 4.0 * 2e-4 / std::sqrt(n));
+  const Eigen::Vector2d mean = sum / n;
+  const double std_dev = std::sqrt(sum_sq / (2.0 * n) - 0.5 * mean.squaredNorm());
+  std::printf(
+      "IMU: bias in the platform frame (%.3e, %.3e) rad, noise %.3e rad, yaw span %.3f rad\n",
+      mean.x(), mean.y(), std_dev, yaw_span);
+  EXPECT_NEAR(std::abs(mean.x()), params.imu_tilt_bias_rad, 4.0 * 2e-4 / std::sqrt(n));
+  EXPECT_NEAR(std::abs(mean.y()), params.imu_tilt_bias_rad, 4.0 * 2e-4 / std::sqrt(n));
   EXPECT_NEAR(std_dev, 2e-4, 0.1 * 2e-4);
   // Without the suspension there is no IMU.
   BulletSimulator fixed(samModel(), SimParams());
