@@ -100,7 +100,7 @@ struct SimParams {
   /// deflection delta = theta - q, and the torque loop (apparent motor inertia B = K / omega^2)
   /// gives  delta_dd = omega^2 (tau_cmd / K - delta) - 2 zeta omega delta_d - q_dd:
   /// with the link clamped, tau_j follows tau_cmd as a second-order low-pass of bandwidth omega.
-  /// Measured (README): with 80 Hz the Fig. 3 step turns the tool by 4.8 deg about the peg axis
+  /// Measured (README): with 80 Hz the Fig. 3 step turns the tool by 4.9 deg about the peg axis
   /// (the controller's observer and wrist impedance against the A6 loop's lag); 200 Hz is as rigid.
   struct ElasticJoints {
     bool enabled = false;
