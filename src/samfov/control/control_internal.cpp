@@ -73,7 +73,7 @@ VectorN safeTorque(const RobotModel& model, RobotData& data, const RobotState& s
 }
 
 PlatformImu ImuTiltFilter::update(const PlatformImu& measured, double period_s,
-                                  double time_constant_s) {
+                                  double time_constant_s) noexcept {
   if (!measured.valid || !std::isfinite(measured.roll) || !std::isfinite(measured.pitch) ||
       !std::isfinite(measured.roll_rate) || !std::isfinite(measured.pitch_rate)) {
     initialized_ = false;
@@ -94,7 +94,7 @@ PlatformImu ImuTiltFilter::update(const PlatformImu& measured, double period_s,
   return out;
 }
 
-Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p_W_S) {
+Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p_W_S) noexcept {
   const Eigen::Matrix3d R_W_S = (Eigen::AngleAxisd(imu.roll, Eigen::Vector3d::UnitX()) *
                                  Eigen::AngleAxisd(imu.pitch, Eigen::Vector3d::UnitY()))
                                     .toRotationMatrix();
@@ -105,7 +105,7 @@ Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p
 }
 
 TaskReferences referencesInSuspensionFrame(const TaskReferences& in_W, const PlatformImu& imu,
-                                           const Eigen::Vector3d& p_W_S) {
+                                           const Eigen::Vector3d& p_W_S) noexcept {
   if (!imu.valid) return in_W;
   TaskReferences out = in_W;
   const Eigen::Isometry3d T_W_S = tiltTransform(imu, p_W_S);

@@ -51,9 +51,9 @@ inline double admittanceAcceleration(const AdmittanceGains& gains, double tau_b,
 /// Complementary filter of the IMU's roll and pitch (PlatformGains::imu_filter_time_s).
 class ImuTiltFilter {
  public:
-  void reset() { initialized_ = false; }
+  void reset() noexcept { initialized_ = false; }
   /// One period; returns the filtered IMU (rates passed through). Invalid input passes through.
-  PlatformImu update(const PlatformImu& measured, double period_s, double time_constant_s);
+  PlatformImu update(const PlatformImu& measured, double period_s, double time_constant_s) noexcept;
 
  private:
   bool initialized_ = false;
@@ -61,13 +61,13 @@ class ImuTiltFilter {
 };
 
 /// The platform's tilt (PlatformGains): T_W_S = rotation R_W_S = Rx(roll) Ry(pitch) about p_W_S.
-Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p_W_S);
+Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p_W_S) noexcept;
 
 /// References given in W, expressed in the model's untilted suspension frame S (T_S_Ed =
 /// T_W_S^-1 T_W_Ed), with the twist of a W-fixed frame seen from the rotating S added to V_d.
 /// Returns the input unchanged without a valid IMU.
 TaskReferences referencesInSuspensionFrame(const TaskReferences& in_W, const PlatformImu& imu,
-                                           const Eigen::Vector3d& p_W_S);
+                                           const Eigen::Vector3d& p_W_S) noexcept;
 
 /// Clips joint by joint to [-limits, limits]; returns true if any joint was clipped.
 bool clipToLimits(const VectorN& limits, VectorN& tau);

@@ -79,7 +79,8 @@ struct HierarchicalWorkspace {
 
 class HierarchicalController {
  public:
-  /// `model` is the controller's own (possibly perturbed) model; it is copied.
+  /// `model` is the controller's own (possibly perturbed) model; it is copied. With a valid IMU
+  /// (PlatformGains::use_imu) step() turns the copy's gravity_W into the tilted suspension frame.
   HierarchicalController(const RobotModel& model, const ControllerGains& gains, BaseMode mode,
                          double period_s = 1e-3);
 

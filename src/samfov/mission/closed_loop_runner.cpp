@@ -100,7 +100,9 @@ ControllerGains scenarioGains(const Scenario& scenario, const RunOptions& option
 SimParams simParams(const Scenario& scenario) {
   SimParams params = scenario.truth;
   params.base_mode = scenario.mode;
-  if (scenario.noise.specified) {
+  // A programmatic Scenario that sets a std without `specified` still means it.
+  if (scenario.noise.specified || scenario.noise.q_std_rad > 0.0 ||
+      scenario.noise.qd_std_rad_s > 0.0) {
     params.q_noise_std_rad = scenario.noise.q_std_rad;
     params.qd_noise_std_rad_s = scenario.noise.qd_std_rad_s;
   }
