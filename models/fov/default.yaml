@@ -36,8 +36,10 @@ margins:
 joystick:
   frame: world              # world: W's x, y (the operator on the ground); base: the platform's
 solver:
-  grid_samples: 36          # coarse grid over [yaw_min_deg, yaw_max_deg] (full objective)
-  refine_candidates: 3      # best grid local maxima refined: a scan, then Ceres
+  grid_samples: 72          # coarse grid over [yaw_min_deg, yaw_max_deg] (full objective); 5 deg
+                            # cells catch the 3-5 deg windows where one more tag is wholly seen
+                            # (36: 4 of 100 random scenes off the brute-force optimum, 72: 2)
+  refine_candidates: 2      # best grid local maxima refined: a scan, then Ceres
   fine_step_deg: 0.5        # the scan's step over the candidate's two grid cells
   refine_max_iterations: 5  # Ceres iterations per candidate (each costs 3 evaluations)
   yaw_min_deg: -180.0       # searched range, intersected with the base joint limits
@@ -46,5 +48,5 @@ solver:
                             # two hole points' `hidden` steps (0.5 * 10 / 17 each in the default
                             # scene), since the peg covers and uncovers rim points as anything moves
 predictor:
-  step_deg: 10.5            # RK4 continuation step of the arm predictor (yaw): one per grid
-                            # cell; 0.025 deg worst joint error against 0.1 deg steps over +-150 deg
+  step_deg: 10.5            # largest RK4 continuation step of the arm predictor (yaw); 0.025 deg
+                            # worst joint error against 0.1 deg steps over +-150 deg

@@ -52,8 +52,8 @@ struct FovConfig {
   JoystickFrame joystick_frame = JoystickFrame::kWorld;
 
   /// Solver: coarse grid over the feasible yaw range, then Ceres on the best candidates.
-  int grid_samples = 36;
-  int refine_candidates = 3;
+  int grid_samples = 72;
+  int refine_candidates = 2;
   /// Around each candidate, the objective is scanned at this step (rad) over the neighbouring
   /// grid cells before Ceres polishes the best scan sample: the `hidden` term is a step
   /// function that the smooth residuals cannot see.

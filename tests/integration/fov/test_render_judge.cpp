@@ -71,7 +71,7 @@ TEST(FovRenderJudge, TagsAndHoleAreDetectedAtPsiStarWhereTheArmHidThem) {
     EXPECT_FALSE(after.hole_spurious);
     // Enough tags for the box pose, and at most one tag fewer than predicted: point features
     // (corners, centre) do not see a link that covers a tag's interior or edge between them
-    // (measured: 1 of the 6 cases, "start yaw -25", the wrist over one tag's edge).
+    // (measured: 0 of the 6 cases; with a 36-sample grid 1, the wrist over one tag's edge).
     EXPECT_GE(after.tags.size(), 2u);
     EXPECT_GE(static_cast<int>(after.tags.size()), predicted_tags - 1);
     tags_short += static_cast<int>(after.tags.size()) < predicted_tags;

@@ -128,7 +128,7 @@ TEST(FovSimPrediction, IdealLoopReachesThePredictedConfigurationAndView) {
 // changes: visibility still agrees.
 TEST(FovSimPrediction, RealisticLoopStaysCloseToThePrediction) {
   const PredictionFigures f = compareWithSimulator("description: realistic\n");
-  // Measured: 8.8 deg worst joint (A1 with A6), 357/370 features agree (96.5 %).
+  // Measured: 8.7 deg worst joint (A1 with A6), 358/370 features agree (96.8 %).
   EXPECT_LT(f.worst_joint_rad, test::deg(15.0));
   EXPECT_GE(f.agree, static_cast<int>(std::ceil(0.95 * f.total)));
 }
