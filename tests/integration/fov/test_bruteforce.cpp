@@ -61,8 +61,9 @@ TEST(FovBruteForce, SolverFindsTheBruteForceOptimumAtAFractionOfItsCost) {
             << " deg, worst score gap " << *std::max_element(score_gap.begin(), score_gap.end())
             << "; median solve " << median(solve_ms) << " ms, brute force " << median(brute_ms)
             << " ms (" << speedup << "x)\n";
-  // Measured on 200 cases: 191 within 0.5 deg (95.5 %); the misses are narrow plateaus of the
-  // step-valued `hidden` term between grid samples that are not local maxima of the grid.
+  // Measured on 200 cases: 197 within 0.5 deg (98.5 %), 26x; the misses are narrow plateaus of
+  // the step-valued `hidden` term between grid samples that are not local maxima of the grid.
+  // On the CI sample of 20: 19 within 0.5 deg, 26x.
   EXPECT_GE(within, static_cast<int>(std::ceil(0.85 * n)));
   EXPECT_GE(speedup, 15.0);
 }
