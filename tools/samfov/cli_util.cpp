@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/yaml_util.hpp"
 
 namespace samfov::cli {
 
@@ -27,11 +28,20 @@ VectorN parseJointVector(const std::string& text, const std::string& what, bool 
     values.push_back(value);
   }
   if (values.size() != static_cast<std::size_t>(kDof)) {
-    throw Error(what, "expected " + std::to_string(kDof) + " values, got " +
-                          std::to_string(values.size()));
+    throw Error(
+        what, "expected " + std::to_string(kDof) + " values, got " + std::to_string(values.size()));
   }
   VectorN q;
   for (int i = 0; i < kDof; ++i) q[i] = degrees ? values[i] * M_PI / 180.0 : values[i];
+  return q;
+}
+
+VectorN scenarioInitialQ(const std::string& path) {
+  const yaml::Node root = yaml::loadFile(path);
+  if (!root.has("initial_q_deg")) root.fail("missing initial_q_deg (8 joint angles in degrees)");
+  const std::vector<double> values = root["initial_q_deg"].asDoubles(kDof);
+  VectorN q;
+  for (int i = 0; i < kDof; ++i) q[i] = values[i] * M_PI / 180.0;
   return q;
 }
 

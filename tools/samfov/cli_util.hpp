@@ -12,4 +12,7 @@ namespace samfov::cli {
 /// the error (e.g. "--q"). Scales by pi/180 when `degrees`.
 VectorN parseJointVector(const std::string& text, const std::string& what, bool degrees);
 
+/// A scenario file's `initial_q_deg` (the rest of a scenario belongs to `samfov sim`), in rad.
+VectorN scenarioInitialQ(const std::string& path);
+
 }  // namespace samfov::cli

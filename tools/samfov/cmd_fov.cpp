@@ -17,7 +17,6 @@
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "samfov/core/error.hpp"
-#include "samfov/core/yaml_util.hpp"
 #include "samfov/fov/fov_optimizer.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
@@ -48,15 +47,6 @@ struct FovCliOptions {
   std::string render_dir;
   bool json = false;
 };
-
-VectorN scenarioInitialQ(const std::string& path) {
-  const yaml::Node root = yaml::loadFile(path);
-  if (!root.has("initial_q_deg")) root.fail("missing initial_q_deg (8 joint angles in degrees)");
-  const std::vector<double> values = root["initial_q_deg"].asDoubles(kDof);
-  VectorN q;
-  for (int i = 0; i < kDof; ++i) q[i] = values[i] * M_PI / 180.0;
-  return q;
-}
 
 Eigen::Matrix4d matrixFromJson(const nlohmann::json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 4) throw Error(where, "expected a 4x4 matrix (4 rows)");

@@ -10,7 +10,6 @@
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "samfov/core/error.hpp"
-#include "samfov/core/yaml_util.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
@@ -44,16 +43,6 @@ nlohmann::json matrixJson(const Eigen::Isometry3d& T) {
   const Eigen::Matrix4d m = T.matrix();
   for (int r = 0; r < 4; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2), m(r, 3)});
   return rows;
-}
-
-// Only initial_q_deg is read: the rest of a scenario belongs to `samfov sim`.
-VectorN scenarioInitialQ(const std::string& path) {
-  const yaml::Node root = yaml::loadFile(path);
-  if (!root.has("initial_q_deg")) root.fail("missing initial_q_deg (8 joint angles in degrees)");
-  const std::vector<double> values = root["initial_q_deg"].asDoubles(kDof);
-  VectorN q;
-  for (int i = 0; i < kDof; ++i) q[i] = values[i] * M_PI / 180.0;
-  return q;
 }
 
 std::string labelName(std::uint16_t label) {

@@ -105,6 +105,10 @@ ArmPrediction ArmPredictor::hold(const VectorN& q_in) noexcept {
     out.status = PredictionStatus::kDegenerate;
     return out;
   }
+  return finish(q, out);
+}
+
+ArmPrediction ArmPredictor::finish(const VectorN& q, ArmPrediction out) const noexcept {
   out.q = q;
   out.status = (out.tool_position_error_m < 1e-6 && out.tool_rotation_error_rad < 1e-5)
                    ? PredictionStatus::kOk
@@ -157,13 +161,7 @@ ArmPrediction ArmPredictor::predictFrom(const VectorN& q_from, double psi) noexc
     out.status = PredictionStatus::kDegenerate;
     return out;
   }
-  out.q = q;
-  out.status = (out.tool_position_error_m < 1e-6 && out.tool_rotation_error_rad < 1e-5)
-                   ? PredictionStatus::kOk
-                   : PredictionStatus::kNotConverged;
-  if (psi < model_.bodies[0].limits.lower || psi > model_.bodies[0].limits.upper)
-    out.status = PredictionStatus::kJointLimit;
-  return out;
+  return finish(q, out);
 }
 
 }  // namespace samfov::fov

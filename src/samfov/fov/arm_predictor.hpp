@@ -73,6 +73,8 @@ class ArmPredictor {
 
  private:
   bool correct(VectorN& q, double* position_error, double* rotation_error) noexcept;
+  /// The status of a corrected configuration: held pose and joint limits.
+  ArmPrediction finish(const VectorN& q, ArmPrediction out) const noexcept;
 
   const RobotModel& model_;
   ArmPredictorOptions options_;
