@@ -5,19 +5,6 @@
 #include "samfov/model/kinematics.hpp"
 
 namespace samfov::fov {
-namespace {
-
-/// Body-frame pose error [p; theta-u] of `target` seen from `current` (linear first).
-Vector6 bodyPoseError(const Eigen::Isometry3d& T_W_current, const Eigen::Isometry3d& T_W_target) {
-  const Eigen::Isometry3d T = T_W_current.inverse() * T_W_target;
-  Vector6 e;
-  e.head<3>() = T.translation();
-  const Eigen::AngleAxisd aa(T.linear());
-  e.tail<3>() = aa.angle() * aa.axis();
-  return e;
-}
-
-}  // namespace
 
 const char* toString(PredictionStatus status) {
   switch (status) {

@@ -5,20 +5,6 @@
 #include "samfov/model/kinematics.hpp"
 
 namespace samfov {
-namespace {
-
-/// Body-frame pose error [p; theta-u] of the target relative to the current frame pose,
-/// linear first like frameBodyJacobian, so that J dq = error to first order.
-Vector6 bodyPoseError(const Eigen::Isometry3d& T_W_F, const Eigen::Isometry3d& T_W_target) {
-  const Eigen::Isometry3d T_F_target = T_W_F.inverse() * T_W_target;
-  Vector6 e;
-  e.head<3>() = T_F_target.translation();
-  const Eigen::AngleAxisd aa(T_F_target.linear());
-  e.tail<3>() = aa.angle() * aa.axis();
-  return e;
-}
-
-}  // namespace
 
 IkResult solveFramePoseIk(const RobotModel& model, RobotData& data, int frame,
                           const Eigen::Isometry3d& T_W_target, const VectorN& q_init,

@@ -100,4 +100,14 @@ Vector6 frameBodyTwist(const RobotModel& model, const RobotData& data, int frame
   return toFrameTwist(data.v[body], T_W_f.linear(), T_W_f.translation());
 }
 
+Vector6 bodyPoseError(const Eigen::Isometry3d& T_W_current,
+                      const Eigen::Isometry3d& T_W_target) noexcept {
+  const Eigen::Isometry3d T = T_W_current.inverse() * T_W_target;
+  Vector6 e;
+  e.head<3>() = T.translation();
+  const Eigen::AngleAxisd aa(T.linear());
+  e.tail<3>() = aa.angle() * aa.axis();
+  return e;
+}
+
 }  // namespace samfov

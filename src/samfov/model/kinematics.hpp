@@ -25,6 +25,11 @@ void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame
 void frameBodyJacobianDot(const RobotModel& model, const RobotData& data, int frame,
                           Matrix6N& Jdot) noexcept;
 
+/// Body-frame pose error [p; theta-u] of T_W_target seen from T_W_current (linear first, like
+/// frameBodyJacobian, so that J dq = error to first order).
+Vector6 bodyPoseError(const Eigen::Isometry3d& T_W_current,
+                      const Eigen::Isometry3d& T_W_target) noexcept;
+
 /// Body twist [v; w] of a frame (linear first, frame axes). Needs forwardKinematics(q, qd).
 Vector6 frameBodyTwist(const RobotModel& model, const RobotData& data, int frame) noexcept;
 
