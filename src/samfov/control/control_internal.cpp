@@ -104,6 +104,22 @@ Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p
   return T;
 }
 
+SuspensionFrameInputs inputsInSuspensionFrame(const PlatformGains& gains, const RobotState& state,
+                                              double period_s, ImuTiltFilter& filter,
+                                              const TaskReferences& references_W,
+                                              const Eigen::Vector3d& gravity_W) noexcept {
+  SuspensionFrameInputs out;
+  if (!(gains.use_imu && state.imu.valid)) {
+    out.references = references_W;
+    out.gravity = gravity_W;
+    return out;
+  }
+  const PlatformImu imu = filter.update(state.imu, period_s, gains.imu_filter_time_s);
+  out.references = referencesInSuspensionFrame(references_W, imu, gains.p_W_S);
+  out.gravity = tiltTransform(imu, gains.p_W_S).linear().transpose() * gravity_W;
+  return out;
+}
+
 TaskReferences referencesInSuspensionFrame(const TaskReferences& in_W, const PlatformImu& imu,
                                            const Eigen::Vector3d& p_W_S) noexcept {
   if (!imu.valid) return in_W;

@@ -69,6 +69,19 @@ Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p
 TaskReferences referencesInSuspensionFrame(const TaskReferences& in_W, const PlatformImu& imu,
                                            const Eigen::Vector3d& p_W_S) noexcept;
 
+/// The references and gravity a controller's step uses (PlatformGains): with use_imu and a
+/// valid IMU, the filtered tilt (one filter period) carries the W references and gravity into
+/// the model's untilted suspension frame S; otherwise both pass unchanged. Shared by both
+/// controllers, so the naive baseline gets the same tilt handling.
+struct SuspensionFrameInputs {
+  TaskReferences references;
+  Eigen::Vector3d gravity = Eigen::Vector3d::Zero();
+};
+SuspensionFrameInputs inputsInSuspensionFrame(const PlatformGains& gains, const RobotState& state,
+                                              double period_s, ImuTiltFilter& filter,
+                                              const TaskReferences& references_W,
+                                              const Eigen::Vector3d& gravity_W) noexcept;
+
 /// Clips joint by joint to [-limits, limits]; returns true if any joint was clipped.
 bool clipToLimits(const VectorN& limits, VectorN& tau);
 

@@ -220,19 +220,10 @@ ControlStatus HierarchicalController::step(const RobotState& state,
   }
   // The model lives in the suspension frame S; with the IMU, the references and gravity are
   // turned into it (PlatformGains).
-  const bool use_imu = gains_.platform.use_imu && state.imu.valid;
-  const PlatformImu imu =
-      use_imu ? imu_filter_.update(state.imu, period_s_, gains_.platform.imu_filter_time_s)
-              : state.imu;
-  const TaskReferences references = use_imu ? control_internal::referencesInSuspensionFrame(
-                                                  references_W, imu, gains_.platform.p_W_S)
-                                            : references_W;
-  model_.gravity_W =
-      use_imu
-          ? Eigen::Vector3d(
-                control_internal::tiltTransform(imu, gains_.platform.p_W_S).linear().transpose() *
-                gravity_W_)
-          : gravity_W_;
+  const control_internal::SuspensionFrameInputs inputs = control_internal::inputsInSuspensionFrame(
+      gains_.platform, state, period_s_, imu_filter_, references_W, gravity_W_);
+  const TaskReferences& references = inputs.references;
+  model_.gravity_W = inputs.gravity;
   const ControlStatus decoupling = computeDecoupling(state.q, state.qd);
   if (isSafeFallback(decoupling)) return safeCommand(state, decoupling, command);
   w.tau_observer = -observer_.update(w.data.M, w.data.C, w.data.g, state.qd, references.contact);

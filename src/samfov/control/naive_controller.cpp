@@ -52,19 +52,10 @@ ControlStatus NaiveController::step(const RobotState& state, const TaskReference
     return safe(ControlStatus::kSafeNonFiniteInput);
   }
   // The same IMU handling as the hierarchical controller (PlatformGains).
-  const bool use_imu = gains_.platform.use_imu && state.imu.valid;
-  const PlatformImu imu =
-      use_imu ? imu_filter_.update(state.imu, period_s_, gains_.platform.imu_filter_time_s)
-              : state.imu;
-  const TaskReferences references = use_imu ? control_internal::referencesInSuspensionFrame(
-                                                  references_W, imu, gains_.platform.p_W_S)
-                                            : references_W;
-  model_.gravity_W =
-      use_imu
-          ? Eigen::Vector3d(
-                control_internal::tiltTransform(imu, gains_.platform.p_W_S).linear().transpose() *
-                gravity_W_)
-          : gravity_W_;
+  const control_internal::SuspensionFrameInputs inputs = control_internal::inputsInSuspensionFrame(
+      gains_.platform, state, period_s_, imu_filter_, references_W, gravity_W_);
+  const TaskReferences& references = inputs.references;
+  model_.gravity_W = inputs.gravity;
   const VectorN& q = state.q;
   const VectorN& qd = state.qd;
   computeAllTerms(model_, data_, q, qd);  // M, C for the observer, g, kinematics

@@ -19,7 +19,6 @@
 /// Single-threaded and deterministic: the same inputs give the same psi*, bit for bit. Call
 /// solve() from a 10 Hz loop; it allocates (features, Ceres), so keep it off the 1 kHz thread.
 
-#include <memory>
 #include <optional>
 #include <vector>
 

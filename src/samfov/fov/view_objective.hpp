@@ -22,7 +22,6 @@
 /// function and is left out of the residuals. A feature counts as seen there only with
 /// FovConfig::visible_clearance_m and visible_margin_px to spare.
 
-#include <memory>
 #include <string>
 #include <vector>
 
