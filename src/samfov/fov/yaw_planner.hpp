@@ -34,6 +34,8 @@ class FovYawPlanner {
   /// The last plan's result (empty before the first).
   const std::optional<FovResult>& lastResult() const { return last_; }
   FovOptimizer& optimizer() { return optimizer_; }
+  /// The shaped yaw reference the plans feed (a mission may also steer it, e.g. to sweep).
+  YawReferenceGenerator& generator() { return generator_; }
 
  private:
   FovOptimizer optimizer_;

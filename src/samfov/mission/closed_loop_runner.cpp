@@ -11,11 +11,10 @@
 #include <optional>
 
 #include "samfov/control/controller_gains_io.hpp"
-#include "samfov/control/hierarchical_controller.hpp"
-#include "samfov/control/naive_controller.hpp"
 #include "samfov/control/setpoint_shaper.hpp"
 #include "samfov/core/error.hpp"
 #include "samfov/mission/ee_trajectory.hpp"
+#include "samfov/mission/loop_setup.hpp"
 #include "samfov/mission/run_log.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/urdf_loader.hpp"
@@ -32,92 +31,6 @@ std::string fmt(double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.6g", value);
   return buffer;
-}
-
-/// The two controllers behind one face (the runner is the only place that knows both).
-class ControllerAdapter {
- public:
-  ControllerAdapter(ControllerKind kind, const RobotModel& model, const ControllerGains& gains,
-                    BaseMode mode, double period) {
-    if (kind == ControllerKind::kHierarchical) {
-      hierarchical_.emplace(model, gains, mode, period);
-    } else {
-      naive_.emplace(model, gains, mode, period);
-    }
-  }
-  void reset(const RobotState& state) {
-    hierarchical_ ? hierarchical_->reset(state) : naive_->reset(state);
-  }
-  ControlStatus step(const RobotState& state, const TaskReferences& references,
-                     RobotCommand& command) {
-    return hierarchical_ ? hierarchical_->step(state, references, command)
-                         : naive_->step(state, references, command);
-  }
-  /// max |off-diagonal block of Lambda| / max |Lambda| of the last step; 0 for the naive one.
-  double lambdaRatio() const {
-    return hierarchical_ ? hierarchical_->lambdaOffDiagonalRatio() : 0.0;
-  }
-  bool hasLambda() const { return hierarchical_.has_value(); }
-
- private:
-  std::optional<HierarchicalController> hierarchical_;
-  std::optional<NaiveController> naive_;
-};
-
-void checkInitialState(const Scenario& scenario, const RobotModel& model) {
-  const std::string where = scenario.source_file.empty() ? "scenario" : scenario.source_file;
-  for (int i = 0; i < kDof; ++i) {
-    const JointLimits& lim = model.bodies[i].limits;
-    const double q = scenario.initial_q[i];
-    if (q < lim.lower || q > lim.upper) {
-      throw Error(where + ": initial_q_deg[" + std::to_string(i) + "]",
-                  fmt(q * kRadToDeg) + " deg is outside the limits [" + fmt(lim.lower * kRadToDeg) +
-                      ", " + fmt(lim.upper * kRadToDeg) + "] deg of joint '" +
-                      model.bodies[i].joint_name + "'");
-    }
-  }
-}
-
-ControllerGains scenarioGains(const Scenario& scenario, const RunOptions& options,
-                              std::vector<std::string>& notes) {
-  ControllerGains gains;
-  std::string path = options.gains_path;
-  if (path.empty() && std::filesystem::exists(defaultControllerGainsPath())) {
-    path = defaultControllerGainsPath();
-  }
-  if (!path.empty()) {
-    gains = loadControllerGains(path);
-  } else {
-    notes.push_back("no controller gains file found; using the built-in ControllerGains defaults");
-  }
-  if (scenario.gains) gains = readControllerGains(*scenario.gains, gains);
-  // The scenario's admittance section (default: the paper's 7.2 and 64) always wins.
-  gains.admittance.inertia = scenario.admittance.inertia;
-  gains.admittance.damping = scenario.admittance.damping;
-  return gains;
-}
-
-SimParams simParams(const Scenario& scenario) {
-  SimParams params = scenario.truth;
-  params.base_mode = scenario.mode;
-  // A programmatic Scenario that sets a std without `specified` still means it.
-  if (scenario.noise.specified || scenario.noise.q_std_rad > 0.0 ||
-      scenario.noise.qd_std_rad_s > 0.0) {
-    params.q_noise_std_rad = scenario.noise.q_std_rad;
-    params.qd_noise_std_rad_s = scenario.noise.qd_std_rad_s;
-  }
-  params.noise_seed = scenario.noise.seed;
-  applyModelErrorFriction(scenario.model_error, params);
-  if (scenario.sim.substeps) params.substeps = *scenario.sim.substeps;
-  if (scenario.sim.base_rate_gain_Nms) params.base_rate_gain_Nms = *scenario.sim.base_rate_gain_Nms;
-  if (scenario.sim.base_torque_limit_Nm) {
-    params.base_torque_limit_Nm = *scenario.sim.base_torque_limit_Nm;
-  }
-  if (scenario.sim.link_damping) {
-    params.linear_damping = *scenario.sim.link_damping;
-    params.angular_damping = *scenario.sim.link_damping;
-  }
-  return params;
 }
 
 bool allFinite(const StepSample& s) {
@@ -139,31 +52,18 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
                            : !scenario.urdf_path.empty() ? scenario.urdf_path
                                                          : defaultUrdfPath();
   const RobotModel truth = loadUrdf(urdf);
-  checkInitialState(scenario, truth);
+  checkInitialState(scenario, truth,
+                    scenario.source_file.empty() ? "scenario" : scenario.source_file);
   const RobotModel controller_model = perturbModel(truth, scenario.model_error);
-  ControllerGains gains = scenarioGains(scenario, options, result.notes);
+  ControllerGains gains = scenarioGains(scenario, options.gains_path, result.notes);
 
   const SimParams sim_params = simParams(scenario);
   BulletSimulator sim(truth, sim_params);
   sim.reset(scenario.initial_q);
-  // The suspension's geometry is known to the controller (the cable length is measured).
   const bool suspended = sim_params.suspension.enabled;
-  if (suspended) gains.platform.p_W_S = sim.suspensionPoint();
-  // The loop's latency is a known property of the robot's interface (FRI): the observer pairs
-  // each momentum change with the torque that caused it, unless the scenario's gains say.
-  if (!(scenario.gains && scenario.gains->has("observer") &&
-        (*scenario.gains)["observer"].has("delay_periods"))) {
-    gains.observer.delay_periods =
-        sim_params.command_latency_periods + sim_params.measurement_latency_periods;
-  }
+  matchGainsToTruth(scenario, sim, gains);
   const auto tiltOf = [&](const PlatformTiltState& tilt) {
-    const Eigen::Matrix3d R_W_S = (Eigen::AngleAxisd(tilt.roll, Eigen::Vector3d::UnitX()) *
-                                   Eigen::AngleAxisd(tilt.pitch, Eigen::Vector3d::UnitY()))
-                                      .toRotationMatrix();
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = R_W_S;
-    T.translation() = sim.suspensionPoint() - R_W_S * sim.suspensionPoint();
-    return T;
+    return tiltTransform(tilt.roll, tilt.pitch, sim.suspensionPoint());
   };
   const auto trueTilt = [&]() { return tiltOf(sim.platformTilt()); };
   // The loop reaches the robot only through RobotInterface; the simulator's truth accessors are
@@ -336,8 +236,13 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
 std::string plotScriptPath() { return std::string(SAMFOV_TOOLS_DIR) + "/plot_sim.py"; }
 
 int runPlotScript(const std::string& out_dir, std::string* message) {
+  return runToolScript("plot_sim.py", out_dir, message);
+}
+
+int runToolScript(const std::string& script_name, const std::string& out_dir,
+                  std::string* message) {
   const std::string python = "/usr/bin/python3";
-  const std::string script = plotScriptPath();
+  const std::string script = std::string(SAMFOV_TOOLS_DIR) + "/" + script_name;
   std::vector<std::string> args{python, script, out_dir};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());

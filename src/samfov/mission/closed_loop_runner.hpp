@@ -51,5 +51,7 @@ std::string plotScriptPath();
 /// Runs `/usr/bin/python3 tools/plot_sim.py out_dir` and returns its exit code (127 if the
 /// interpreter cannot be started). Non-real-time.
 int runPlotScript(const std::string& out_dir, std::string* message);
+/// Runs `/usr/bin/python3 tools/<script_name> out_dir` (the same way).
+int runToolScript(const std::string& script_name, const std::string& out_dir, std::string* message);
 
 }  // namespace samfov::mission

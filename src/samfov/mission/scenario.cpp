@@ -58,12 +58,16 @@ const char* toString(ControllerKind kind) {
 
 Scenario parseScenario(const yaml::Node& root) {
   Scenario s;
-  s.source_file = root.file;
   if (!root.isMap()) root.fail("expected a map of scenario keys");
   root.requireOnlyKeys({"description", "urdf", "mode", "controller", "duration_s", "initial_q_deg",
                         "base_yaw_target_deg", "yaw_step_at_s", "ee_target", "admittance", "gains",
                         "model_error", "noise", "sim", "log_decimation"});
+  parseScenarioKeys(root, s);
+  return s;
+}
 
+void parseScenarioKeys(const yaml::Node& root, Scenario& s) {
+  s.source_file = root.file;
   s.description = root.getString("description", "");
   if (root.has("urdf")) {
     const std::filesystem::path urdf = root["urdf"].asString();
@@ -263,7 +267,6 @@ Scenario parseScenario(const yaml::Node& root) {
     s.log_decimation = root["log_decimation"].asInt();
     if (s.log_decimation < 1) root["log_decimation"].fail("expected an integer >= 1");
   }
-  return s;
 }
 
 Scenario loadScenario(const std::string& path) { return parseScenario(yaml::loadFile(path)); }

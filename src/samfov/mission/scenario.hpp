@@ -95,6 +95,9 @@ struct Scenario {
 /// Parses a scenario from a YAML node (keys documented in datasets/scenarios/README.md).
 /// Throws samfov::Error with a one-line message naming the file and the field.
 Scenario parseScenario(const yaml::Node& root);
+/// Parses whichever scenario keys `root` has into `s` (the keys a mission file shares with a
+/// scenario); the caller has checked which keys are allowed. Throws as parseScenario.
+void parseScenarioKeys(const yaml::Node& root, Scenario& s);
 /// Loads a scenario file; a missing file, a syntax error or a bad field throws samfov::Error.
 Scenario loadScenario(const std::string& path);
 

@@ -1,0 +1,357 @@
+#include "samfov/mission/peg_in_hole.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "samfov/core/rotation.hpp"
+
+namespace samfov::mission {
+namespace {
+
+constexpr double kDt = 1e-3;  // update() is called once per control period
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof(buffer), format, a, b, c);
+  return buffer;
+}
+
+bool tracking(const TargetEstimate& e) { return e.status == TargetStatus::kTracking; }
+
+/// The smallest rotation taking unit vector a onto unit vector b.
+Eigen::Matrix3d rotationBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
+}
+
+// Depths and offsets below, in the hole frame of the estimate.
+constexpr double kEnteredDepthM = 0.006;    // the peg is inside the mouth beyond this
+constexpr double kOnSurfaceDepthM = 0.004;  // resting on the top face, rim or chamfer
+constexpr double kLandedHoldS = 0.3;        // force at the limit this long: landed, search
+constexpr double kVerifyHoldS = 0.5;
+constexpr double kViewTimeoutS = 20.0;  // fov_adjust: the hole must be seen within this
+
+}  // namespace
+
+const char* toString(MissionState state) {
+  switch (state) {
+    case MissionState::kSearch:
+      return "search";
+    case MissionState::kObserve:
+      return "observe";
+    case MissionState::kFovAdjust:
+      return "fov_adjust";
+    case MissionState::kApproach:
+      return "approach";
+    case MissionState::kAlign:
+      return "align";
+    case MissionState::kInsert:
+      return "insert";
+    case MissionState::kVerify:
+      return "verify";
+    case MissionState::kRetract:
+      return "retract";
+    case MissionState::kDone:
+      return "done";
+    case MissionState::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+PegInHoleTask::PegInHoleTask(const MissionSpec& spec, double K_axial_N_m, double hole_depth_m,
+                             double hole_diameter_m, const Eigen::Isometry3d& T_W_E0)
+    : spec_(spec),
+      K_axial_(K_axial_N_m),
+      hole_depth_(hole_depth_m),
+      hole_radius_(0.5 * hole_diameter_m),
+      path_(T_W_E0),
+      T_W_Ed_(T_W_E0),
+      T_W_E_(T_W_E0) {
+  std::fill(std::begin(entered_at_), std::end(entered_at_), -1.0);
+  entered_at_[static_cast<int>(MissionState::kSearch)] = 0.0;
+}
+
+void PegInHoleTask::enter(MissionState next, double t, const std::string& reason) {
+  events_.push_back({t, state_, next, reason});
+  state_ = next;
+  state_start_ = t;
+  double& first = entered_at_[static_cast<int>(next)];
+  if (first < 0.0) first = t;
+}
+
+void PegInHoleTask::fail(double t, const std::string& reason) {
+  holdHere(t);
+  failure_reason_ = reason;
+  enter(MissionState::kFailed, t, reason);
+}
+
+Eigen::Isometry3d PegInHoleTask::poseAboveHole(double height,
+                                               const Eigen::Vector2d& offset_H) const {
+  const Eigen::Vector3d z_H = T_W_H_.linear().col(2);
+  const Eigen::Matrix3d& R_now = T_W_Ed_.linear();
+  const Eigen::Matrix3d R = rotationBetween(R_now.col(2), -z_H) * R_now;
+  const Eigen::Vector3d p = T_W_H_.translation() + height * z_H +
+                            T_W_H_.linear() * Eigen::Vector3d(offset_H.x(), offset_H.y(), 0.0);
+  return makePose(R, p);
+}
+
+void PegInHoleTask::moveTo(const Eigen::Isometry3d& target, double speed, double t) {
+  const double distance = (target.translation() - T_W_Ed_.translation()).norm();
+  const double angle = Eigen::AngleAxisd(T_W_Ed_.linear().transpose() * target.linear()).angle();
+  // A minimum-jerk move peaks at 1.875 times its mean speed.
+  const double duration = std::max({0.5, 1.875 * distance / speed, 1.875 * angle / 0.5});
+  path_ = EeTrajectory(T_W_Ed_);
+  path_.plan(target, t, duration);
+  move_end_s_ = t + duration;
+}
+
+void PegInHoleTask::holdHere(double t) {
+  path_ = EeTrajectory(T_W_Ed_);
+  move_end_s_ = t;
+}
+
+void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
+  const double t = in.t;
+  T_W_E_ = in.T_W_E;
+  const InsertionSpec& ins = spec_.insertion;
+  // Believed depth of the tip below the mouth of the hole estimate in use.
+  const Eigen::Vector3d z_H = T_W_H_.linear().col(2);
+  const Eigen::Vector3d d_W = T_W_E_.translation() - T_W_H_.translation();
+  depth_ = -d_W.dot(z_H);
+  const Eigen::Vector3d lateral_W = d_W - d_W.dot(z_H) * z_H;
+
+  if (!finished() && t >= spec_.timeout_s) {
+    fail(t, fmt("global timeout: %.0f s without completing the mission", spec_.timeout_s));
+  }
+  bool direct_reference = false;  // insert/verify write the reference themselves
+
+  switch (state_) {
+    case MissionState::kSearch:
+      if (tracking(in.box) || tracking(in.hole)) {
+        enter(MissionState::kObserve, t,
+              tracking(in.box) ? fmt("box tracked (%.0f measurements accepted)", in.box.accepted)
+                               : std::string("hole tracked"));
+      }
+      break;
+
+    case MissionState::kObserve:
+      if (!tracking(in.box) && !tracking(in.hole)) {
+        enter(MissionState::kSearch, t, "box lost before the view was optimised");
+      } else if (t - state_start_ >= spec_.observe_s) {
+        enter(MissionState::kFovAdjust, t,
+              fmt("box tracked for %.1f s (confidence %.2f); optimising the view", t - state_start_,
+                  in.box.confidence));
+      }
+      break;
+
+    case MissionState::kFovAdjust:
+      if (tracking(in.hole) && in.hole.accepted >= 3 && in.yaw_settled && in.fov_planned) {
+        T_W_H_ = in.hole.T_W;
+        moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
+               ins.approach_speed_m_s, t);
+        enter(MissionState::kApproach, t,
+              fmt("hole tracked by cam0 (%.0f measurements, confidence %.2f), yaw settled",
+                  in.hole.accepted, in.hole.confidence));
+      } else if (t - state_start_ > kViewTimeoutS) {
+        fail(t, fmt("the hole was not seen within %.0f s of optimising the view (box %s)",
+                    kViewTimeoutS) +
+                    (tracking(in.box) ? "tracked" : "not tracked") + ")");
+      }
+      break;
+
+    case MissionState::kApproach:
+    case MissionState::kAlign: {
+      if (!tracking(in.hole)) {
+        if (lost_since_ < 0.0) {
+          lost_since_ = t;
+          holdHere(t);
+          events_.push_back(
+              {t, state_, state_, "hole lost: holding the tool, re-optimising the view"});
+        } else if (t - lost_since_ > spec_.lost_timeout_s) {
+          fail(t, fmt("hole lost for %.1f s in ", t - lost_since_) + toString(state_));
+        }
+        break;
+      }
+      if (lost_since_ >= 0.0) {
+        events_.push_back(
+            {t, state_, state_, fmt("hole re-acquired after %.1f s; resuming", t - lost_since_)});
+        lost_since_ = -1.0;
+        T_W_H_ = in.hole.T_W;
+        const double h =
+            state_ == MissionState::kApproach ? ins.approach_height_m : ins.align_height_m;
+        moveTo(poseAboveHole(h, Eigen::Vector2d::Zero()), ins.approach_speed_m_s, t);
+        align_confirmed_since_ = -1.0;
+        break;
+      }
+      if (!moveDone(t)) break;
+      if (state_ == MissionState::kApproach) {
+        T_W_H_ = in.hole.T_W;
+        moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
+               0.5 * ins.approach_speed_m_s, t);
+        cam1_updates_at_align_ = in.cam1_hole_updates;
+        align_confirmed_since_ = -1.0;
+        enter(MissionState::kAlign, t,
+              fmt("above the hole (%.0f mm); descending to %.0f mm for cam1",
+                  ins.approach_height_m * 1e3, ins.align_height_m * 1e3));
+        break;
+      }
+      // align: wait for cam1's close view to refine the estimate, correct, then insert.
+      if (align_confirmed_since_ < 0.0) align_confirmed_since_ = t;
+      const bool cam1_confirmed = in.cam1_hole_updates >= cam1_updates_at_align_ + 5;
+      const bool cam1_timeout = t - align_confirmed_since_ > 2.0 * spec_.lost_timeout_s;
+      if ((!cam1_confirmed && !cam1_timeout) || t - align_confirmed_since_ < ins.align_settle_s) {
+        break;
+      }
+      T_W_H_ = in.hole.T_W;
+      const Eigen::Vector3d z = T_W_H_.linear().col(2);
+      const Eigen::Vector3d e = T_W_E_.translation() - T_W_H_.translation();
+      const double lateral = (e - e.dot(z) * z).norm();
+      if (lateral > ins.align_tolerance_m) {
+        moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
+               0.25 * ins.approach_speed_m_s, t);
+        align_confirmed_since_ = -1.0;
+        cam1_updates_at_align_ = in.cam1_hole_updates;
+        break;
+      }
+      ref_depth_ = -ins.align_height_m;
+      best_depth_ = depth_;
+      progress_at_ = t;
+      at_limit_since_ = -1.0;
+      spiral_active_ = false;
+      spiral_angle_ = 0.0;
+      lateral_offset_.setZero();
+      enter(MissionState::kInsert, t,
+            fmt("tip %.2f mm from the hole axis", lateral * 1e3) +
+                (cam1_confirmed ? " (cam1 confirmed the hole)"
+                                : " (cam1 did not confirm the hole: cam0's estimate)"));
+      break;
+    }
+
+    case MissionState::kInsert: {
+      direct_reference = true;
+      const double force_lead = ins.max_force_N / K_axial_;
+      const double target_depth = hole_depth_ + 0.003;  // push lightly on the bottom
+      ref_depth_ =
+          std::min({ref_depth_ + ins.insert_speed_m_s * kDt, depth_ + force_lead, target_depth});
+      axial_force_ = K_axial_ * std::max(0.0, ref_depth_ - depth_);
+      const bool at_limit = ref_depth_ - depth_ > 0.8 * force_lead;
+      if (depth_ > best_depth_ + 0.001) {
+        best_depth_ = depth_;
+        progress_at_ = t;
+      }
+      // Deep enough, and at the bottom (or pushing at the force limit there).
+      if (depth_ >= ins.depth_fraction * hole_depth_ &&
+          (at_limit || ref_depth_ >= target_depth - 1e-9)) {
+        enter(MissionState::kVerify, t,
+              fmt("believed depth %.1f mm of %.1f mm, axial force %.1f N", depth_ * 1e3,
+                  hole_depth_ * 1e3, axial_force_));
+        break;
+      }
+      // Inside the mouth, the walls guide the peg: let the lateral reference follow the tip.
+      const Eigen::Vector3d lat_H = T_W_H_.linear().transpose() * lateral_W;
+      if (depth_ > kEnteredDepthM) {
+        if (spiral_active_) {
+          events_.push_back({t, state_, state_,
+                             fmt("the peg entered the hole at %.1f mm from the estimate",
+                                 lateral_offset_.norm() * 1e3)});
+          spiral_active_ = false;
+        }
+        lateral_offset_ = lat_H.head<2>();
+      } else if (at_limit && depth_ < kOnSurfaceDepthM) {
+        if (at_limit_since_ < 0.0) at_limit_since_ = t;
+        if (!spiral_active_ && t - at_limit_since_ > kLandedHoldS && ins.search_radius_m > 0.0) {
+          spiral_active_ = true;
+          spiral_angle_ = 0.0;
+          events_.push_back(
+              {t, state_, state_,
+               fmt("landed on the rim at depth %.1f mm: spiral search", depth_ * 1e3)});
+        }
+      } else {
+        at_limit_since_ = -1.0;
+      }
+      std::string jam;
+      if (spiral_active_) {
+        const double r = ins.search_pitch_m * spiral_angle_ / (2.0 * M_PI);
+        spiral_angle_ += ins.search_speed_m_s * kDt / std::max(r, 0.0005);
+        lateral_offset_ = r * Eigen::Vector2d(std::cos(spiral_angle_), std::sin(spiral_angle_));
+        progress_at_ = t;
+        if (r > ins.search_radius_m) {
+          jam = fmt("spiral search exhausted at %.1f mm without entering", r * 1e3);
+        }
+      } else if (t - progress_at_ > ins.jam_timeout_s) {
+        jam = fmt("jam: no depth progress for %.1f s at %.1f mm", t - progress_at_, depth_ * 1e3);
+      }
+      if (!jam.empty()) {
+        ++retries_;
+        if (retries_ > ins.max_retries) {
+          fail(t, jam + fmt(" (%.0f retries used)", ins.max_retries));
+          direct_reference = false;
+          break;
+        }
+        spiral_active_ = false;
+        moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
+               0.5 * ins.approach_speed_m_s, t);
+        cam1_updates_at_align_ = in.cam1_hole_updates;
+        align_confirmed_since_ = -1.0;
+        enter(MissionState::kAlign, t,
+              jam + fmt("; backing off and re-estimating (retry %.0f of %.0f)", retries_,
+                        ins.max_retries));
+        direct_reference = false;
+        break;
+      }
+      T_W_Ed_ = poseAboveHole(-ref_depth_, lateral_offset_);
+      break;
+    }
+
+    case MissionState::kVerify:
+      direct_reference = true;
+      axial_force_ = K_axial_ * std::max(0.0, ref_depth_ - depth_);
+      if (depth_ < ins.depth_fraction * hole_depth_ - 0.003) {
+        enter(MissionState::kInsert, t, fmt("depth fell to %.1f mm", depth_ * 1e3));
+        progress_at_ = t;
+      } else if (t - state_start_ >= kVerifyHoldS) {
+        // Deep in the hole, the believed tip must lie inside the mouth's circle.
+        const double lateral = lateral_W.norm();
+        if (lateral > hole_radius_) {
+          fail(t, fmt("verify: depth %.1f mm but the tip is %.1f mm off the hole axis",
+                      depth_ * 1e3, lateral * 1e3));
+          break;
+        }
+        succeeded_ = true;
+        ref_depth_ = depth_;
+        T_W_Ed_ = poseAboveHole(-ref_depth_, lateral_offset_);
+        moveTo(poseAboveHole(ins.retract_height_m, lateral_offset_), ins.approach_speed_m_s, t);
+        enter(MissionState::kRetract, t,
+              fmt("inserted: depth %.1f mm (%.0f %% of the hole), held %.1f s", depth_ * 1e3,
+                  100.0 * depth_ / hole_depth_, t - state_start_));
+        direct_reference = false;
+      }
+      if (direct_reference) T_W_Ed_ = poseAboveHole(-ref_depth_, lateral_offset_);
+      break;
+
+    case MissionState::kRetract:
+      axial_force_ = 0.0;
+      if (moveDone(t)) enter(MissionState::kDone, t, "retracted; mission complete");
+      break;
+
+    case MissionState::kDone:
+    case MissionState::kFailed:
+      break;
+  }
+
+  if (direct_reference) {
+    refs.T_W_Ed = T_W_Ed_;
+    refs.V_d.setZero();
+    refs.Vdot_d.setZero();
+  } else {
+    path_.evaluate(t, refs);
+    T_W_Ed_ = refs.T_W_Ed;
+  }
+  // In contact (the observer must not learn the contact force away) from the mouth down.
+  refs.contact = state_ == MissionState::kInsert || state_ == MissionState::kVerify ||
+                 (state_ == MissionState::kRetract && depth_ > -0.005) ||
+                 (state_ == MissionState::kFailed && depth_ > -0.005);
+}
+
+}  // namespace samfov::mission
