@@ -1,7 +1,9 @@
 // Rendering one camera frame: cam0 at 1280x960 with lens distortion and noise (the figure the
 // issue asks for), and the parts: without noise, pinhole only, the lens map built on a camera
-// change, and cam1 at 640x480. The CPU column is the whole process (llvmpipe rasterises on its
-// own threads), so it is the cost that does not depend on how loaded the machine is.
+// change, and cam1 at 640x480; then the closed-loop mode (loopRenderOptions, reused result) for
+// cam0, cam1, cam0 with motion blur and both cameras in turn. The CPU column is the whole process
+// (llvmpipe rasterises on its own threads), so it is the cost that does not depend on how loaded
+// the machine is.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -55,6 +57,49 @@ void renderFrame(benchmark::State& state, bool cam1, bool distort, double noise)
   }
 }
 
+// The closed-loop mode (loopRenderOptions: supersample 1, CPU lens remap, fast noise, grey + RGB,
+// no ground truth) into a reused RenderResult, with distortion and noise as the mission renders.
+void renderLoopFrame(benchmark::State& state, bool cam1, double blur_px = 0.0) {
+  Fixture& f = fixture();
+  RenderOptions options = loopRenderOptions();
+  options.noise_std = 2.0;
+  options.motion_blur_px = blur_px;
+  const CameraModel& cam = cam1 ? f.cam1 : f.cam0;
+  const Eigen::Isometry3d& T_W_C = cam1 ? f.T_W_C1 : f.T_W_C0;
+  RenderResult r;
+  f.renderer->render(cam, T_W_C, f.q, options, &r);  // warm-up: lens map, framebuffers
+  for (auto _ : state) {
+    options.seed += 1;
+    f.renderer->render(cam, T_W_C, f.q, options, &r);
+    benchmark::DoNotOptimize(r.gray.data());
+  }
+}
+
+void BM_RenderCam0_1280x960_Loop(benchmark::State& state) { renderLoopFrame(state, false); }
+void BM_RenderCam1_640x480_Loop(benchmark::State& state) { renderLoopFrame(state, true); }
+// cam0 while the base yaws (the mission blurs cam0 by yaw rate x exposure x fx).
+void BM_RenderCam0_1280x960_LoopBlur4px(benchmark::State& state) {
+  renderLoopFrame(state, false, 4.0);
+}
+
+// One mission exposure in loop mode: cam0 then cam1 (the caches hold both cameras' lens maps
+// and framebuffers, so alternating costs no rebuild).
+void BM_RenderLoop_Cam0ThenCam1(benchmark::State& state) {
+  Fixture& f = fixture();
+  RenderOptions options = loopRenderOptions();
+  options.noise_std = 2.0;
+  RenderResult r0, r1;
+  f.renderer->render(f.cam0, f.T_W_C0, f.q, options, &r0);
+  f.renderer->render(f.cam1, f.T_W_C1, f.q, options, &r1);
+  for (auto _ : state) {
+    options.seed += 2;
+    f.renderer->render(f.cam0, f.T_W_C0, f.q, options, &r0);
+    f.renderer->render(f.cam1, f.T_W_C1, f.q, options, &r1);
+    benchmark::DoNotOptimize(r0.gray.data());
+    benchmark::DoNotOptimize(r1.gray.data());
+  }
+}
+
 void BM_RenderCam0_1280x960_DistortedNoisy(benchmark::State& state) {
   renderFrame(state, false, true, 2.0);
 }
@@ -88,6 +133,22 @@ BENCHMARK(BM_RenderCam0_1280x960_Pinhole)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
 BENCHMARK(BM_RenderCam1_640x480_DistortedNoisy)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_RenderCam0_1280x960_Loop)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_RenderCam1_640x480_Loop)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_RenderCam0_1280x960_LoopBlur4px)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_RenderLoop_Cam0ThenCam1)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();

@@ -182,7 +182,7 @@ RenderResult renderPlanarTarget(const CameraModel& cam, const Eigen::Isometry3d&
     item.label = kLabelPlanarTarget;
     render_detail::FrameSpec frame;
     frame.background = Eigen::Vector3f::Constant(texture.background / 255.0f);
-    result = render_detail::rasterize(cam, options, frame, {item});
+    render_detail::rasterize(cam, options, frame, {item}, &result);
   }
   result.T_C_W = Eigen::Isometry3d::Identity();
   return result;

@@ -10,7 +10,13 @@
 /// flip is needed on readback). Pass 2 runs once per output pixel: it looks up the canvas location
 /// of the pixel's ray (LensMap), box-filters the k x k footprint there (bilinear taps; exact
 /// texel centres when there is no distortion) and copies depth and label from the hi-res texel
-/// containing that location. Only the output resolution is read back.
+/// containing that location. Only the output resolution is read back. Without depth and labels
+/// (RenderOptions::want_depth, want_labels) both passes use colour-only programs and buffers
+/// (RGBA8 output) that give the same colour values.
+///
+/// The GL objects persist across frames: lens maps (with their GL textures) are cached per camera
+/// and distortion setting, supersampled and output framebuffers per size, and the readback
+/// buffers are reused, so that alternating cameras costs no rebuild or reallocation.
 
 #include <cstdint>
 #include <vector>
@@ -75,8 +81,9 @@ struct FrameSpec {
 /// Throws samfov::Error if the camera or the options are unusable.
 void validateCameraAndOptions(const CameraModel& cam, const RenderOptions& options);
 
-/// Renders the items as seen by `cam` and fills width, height, gray, rgb, depth_m and labels.
-RenderResult rasterize(const CameraModel& cam, const RenderOptions& options, const FrameSpec& frame,
-                       const std::vector<DrawItem>& items);
+/// Renders the items as seen by `cam` and fills result's width, height, gray, rgb, depth_m and
+/// labels (those the options want; the others are emptied), reusing their storage.
+void rasterize(const CameraModel& cam, const RenderOptions& options, const FrameSpec& frame,
+               const std::vector<DrawItem>& items, RenderResult* result);
 
 }  // namespace samfov::render_detail

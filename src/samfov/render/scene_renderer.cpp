@@ -150,8 +150,27 @@ SceneRenderer::~SceneRenderer() {
 
 const Scene& SceneRenderer::scene() const { return impl_->scene; }
 
+RenderOptions loopRenderOptions() {
+  RenderOptions options;
+  options.supersample = 1;
+  options.fast_noise = true;
+  options.fast_remap = true;
+  options.want_rgb = true;
+  options.want_depth = false;
+  options.want_labels = false;
+  return options;
+}
+
 RenderResult SceneRenderer::render(const CameraModel& cam, const Eigen::Isometry3d& T_W_C,
                                    const VectorN& q, const RenderOptions& options) const {
+  RenderResult result;
+  render(cam, T_W_C, q, options, &result);
+  return result;
+}
+
+void SceneRenderer::render(const CameraModel& cam, const Eigen::Isometry3d& T_W_C, const VectorN& q,
+                           const RenderOptions& options, RenderResult* result) const {
+  if (result == nullptr) throw Error("render: result", "expected a RenderResult to fill");
   render_detail::validateCameraAndOptions(cam, options);
   if (!T_W_C.matrix().allFinite()) throw Error("render: T_W_C", "expected a finite pose");
   if (!q.allFinite()) throw Error("render: q", "expected finite joint angles");
@@ -224,16 +243,15 @@ RenderResult SceneRenderer::render(const CameraModel& cam, const Eigen::Isometry
   frame.ambient = kAmbient;
   frame.background = Eigen::Vector3f::Zero();
 
-  RenderResult result;
   {
     render_detail::GlScope scope;
-    result = render_detail::rasterize(cam, options, frame, items);
+    render_detail::rasterize(cam, options, frame, items, result);
   }
-  result.T_C_W = T_C_W;
-  result.T_C_O = T_C_O;
-  result.T_C_H = T_C_O * s.scene.T_O_H();
-  for (const TagMarker& tag : s.scene.tags) result.T_C_tag[tag.id] = T_C_O * tag.T_O_tag;
-  return result;
+  result->T_C_W = T_C_W;
+  result->T_C_O = T_C_O;
+  result->T_C_H = T_C_O * s.scene.T_O_H();
+  result->T_C_tag.clear();
+  for (const TagMarker& tag : s.scene.tags) result->T_C_tag[tag.id] = T_C_O * tag.T_O_tag;
 }
 
 }  // namespace samfov

@@ -15,7 +15,13 @@
 ///
 /// A renderer needs a GL context. All renderers of a process share one EGL context, created on
 /// first use; rendering is serialised by a mutex, so renderers may be used from several threads
-/// (one frame at a time). If EGL cannot initialise, construction throws samfov::Error.
+/// (one frame at a time). If EGL cannot initialise, construction throws samfov::Error. The GL
+/// programs, framebuffers (per size) and lens maps (per camera) persist across frames, so
+/// alternating cameras rebuilds nothing.
+///
+/// Closed loops (cameras at 30 Hz inside a 1 kHz simulation) use loopRenderOptions() and the
+/// render overload that fills a caller-owned RenderResult: ~10x cheaper than the default options
+/// (supersample 3, exact noise, full ground truth), which stay the reference for offline use.
 
 #include <cstdint>
 #include <map>
@@ -60,7 +66,32 @@ struct RenderOptions {
   int supersample = 3;                 // k: render at k x resolution, box-filter k x k (1..8)
   std::uint64_t seed = 0;              // noise seed: equal seeds give identical images
   bool draw_robot = true;              // draw the arm capsules and the peg
+  /// Noise from a fixed table of 4096 normal quantiles indexed by 12-bit fields of a SplitMix64
+  /// stream (render_detail::FastGaussianStream: >10x cheaper; tails cut at 3.7 sigma) instead of
+  /// SplitMix64 + Marsaglia's polar method. Still seeded: equal seeds give identical images (but
+  /// other noise than with fast_noise = false).
+  bool fast_noise = false;
+  /// At supersample 1: apply the lens map on the CPU (a precomputed table of bilinear taps per
+  /// camera) to the read-back pinhole canvas instead of GL's resolve pass, ~4x cheaper on
+  /// llvmpipe. Grey levels agree with the GL path within 2 (on steep edges; ~99% are equal),
+  /// labels exactly, depth to float rounding. Ignored at supersample > 1.
+  bool fast_remap = false;
+  /// What to fill; a buffer not wanted is left empty (size 0). Without depth and labels the
+  /// renderer draws, filters and reads back colour only (no ground-truth buffer at all).
+  bool want_rgb = true;
+  bool want_depth = true;
+  bool want_labels = true;
 };
+
+/// The closed-loop preset: supersample 1, fast_remap, fast_noise, grey and RGB only (no depth, no
+/// labels); the other fields keep their defaults (distort on, no noise, seed 0): set noise_std,
+/// seed, motion blur and, when needed, want_labels / want_depth on the copy. Without
+/// supersampling, silhouettes (box, arm) alias, but the tags' edges are filtered by their
+/// mip-mapped textures and the bilinear remap: refined AprilTag corners on cam0 with noise are
+/// within 0.019 px rms / 0.038 px worst of the truth, against 0.016 / 0.040 px at the default 3x
+/// (tests/unit/render/test_loop_mode.cpp). Use it with the render overload that fills a
+/// caller-owned RenderResult, so that the image buffers are reused across frames.
+RenderOptions loopRenderOptions();
 
 struct RenderResult {
   int width = 0;
@@ -100,6 +131,11 @@ class SceneRenderer {
   /// Throws samfov::Error on an invalid camera (size, focal lengths) or options.
   RenderResult render(const CameraModel& cam, const Eigen::Isometry3d& T_W_C, const VectorN& q,
                       const RenderOptions& options = RenderOptions()) const;
+  /// The same into a caller-owned result, whose buffers are reused (no allocation once they are
+  /// large enough): the images are bit-identical to the other overload's for the same arguments.
+  /// Buffers the options do not want are emptied. `result` must not be null.
+  void render(const CameraModel& cam, const Eigen::Isometry3d& T_W_C, const VectorN& q,
+              const RenderOptions& options, RenderResult* result) const;
 
   const Scene& scene() const;
 
