@@ -59,7 +59,7 @@ struct PendingFrame {
   int camera = 0;
   long deliver_step = 0;
   std::int64_t exposure_ns = 0;
-  RenderResult image;
+  std::unique_ptr<RenderResult> image;  // from the pool: buffers are reused frame to frame
   Eigen::Isometry3d T_W_C_true = Eigen::Isometry3d::Identity();
 };
 
@@ -264,6 +264,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   long next_exposure_step = 0;
   int exposure_index = 0;
   std::deque<PendingFrame> pending;
+  std::vector<std::unique_ptr<RenderResult>> image_pool;
   RobotCommand command;
   int cam1_hole_updates = 0;
   std::size_t events_written = 0;
@@ -282,6 +283,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   double finished_at = -1.0;
   bool sim_failed = false;
   StageTimes& st = result.stages;
+  RenderResult external_image;
   std::vector<std::uint8_t> last_cam0_rgb;
   int last_cam0_w = 0, last_cam0_h = 0;
   long log_counter = 0;
@@ -305,8 +307,10 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         frame.exposure_ns = t_ns;
         frame.deliver_step = k + std::lround(rig.spec.latency_s / dt);
         frame.T_W_C_true = T_W_root * cameraPoseInWorld(truth, truth_data, q_true, rig.truth);
-        RenderOptions ro;
+        RenderOptions ro = loopRenderOptions();
         ro.supersample = rig.spec.supersample;
+        ro.T_W_robot = T_W_root;
+        ro.want_rgb = video != nullptr;  // perception uses the grey image
         ro.noise_std = rig.spec.noise_std;
         ro.seed = mission.seed * 1000003ULL + static_cast<std::uint64_t>(exposure_index) * 2 +
                   static_cast<std::uint64_t>(i);
@@ -314,7 +318,10 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         // tool moves slowly.
         if (i == 0)
           ro.motion_blur_px = std::abs(sim.trueQd()[0]) * rig.spec.exposure_s * rig.truth.fx;
-        frame.image = renderer.render(rig.truth, frame.T_W_C_true, q_true, ro);
+        if (image_pool.empty()) image_pool.push_back(std::make_unique<RenderResult>());
+        frame.image = std::move(image_pool.back());
+        image_pool.pop_back();
+        renderer.render(rig.truth, frame.T_W_C_true, q_true, ro, frame.image.get());
         pending.push_back(std::move(frame));
       }
       ++exposure_index;
@@ -328,13 +335,14 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
       PendingFrame frame = std::move(pending.front());
       pending.pop_front();
       CameraRig& rig = rigs[static_cast<std::size_t>(frame.camera)];
-      const GrayImageView view{frame.image.gray.data(), frame.image.width, frame.image.height,
-                               frame.image.width};
+      const GrayImageView view{frame.image->gray.data(), frame.image->width, frame.image->height,
+                               frame.image->width};
       rig.tags = rig.detector->detect(view);
       rig.box = estimateBoxPose(rig.belief, scene, rig.tags);
       Eigen::Isometry3d T_W_C_belief;
       std::optional<Eigen::Vector3d> up_C;
       if (tracker.cameraPoseAt(frame.camera, frame.exposure_ns, &T_W_C_belief)) {
+        T_W_C_belief = believedTilt(state) * T_W_C_belief;
         up_C = T_W_C_belief.linear().transpose() * Eigen::Vector3d::UnitZ();
       }
       rig.hole = detectHole(rig.belief, scene, view, &rig.box, up_C ? &*up_C : nullptr);
@@ -355,6 +363,17 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         cf.exposure_ns = frame.exposure_ns;
         cf.box = rig.box;
         cf.hole = rig.hole;
+        // The tracker's kinematics is the arm's; the platform's measured tilt enters as the
+        // equivalent change of the measurement in the camera frame, X_C' = T_W_C^-1 T_tilt T_W_C
+        // X_C (T_W_C the untilted pose the tracker uses), so T_W_C X_C' = T_tilt T_W_C X_C.
+        Eigen::Isometry3d T_W_C_arm;
+        if (use_imu && state.imu.valid &&
+            tracker.cameraPoseAt(frame.camera, frame.exposure_ns, &T_W_C_arm)) {
+          const Eigen::Isometry3d X = T_W_C_arm.inverse() * believedTilt(state) * T_W_C_arm;
+          cf.box.T_C_O = X * cf.box.T_C_O;
+          cf.hole.center_C = X * cf.hole.center_C;
+          cf.hole.axis_C = X.linear() * cf.hole.axis_C;
+        }
         const auto fused = tracker.addFrame(cf);
         const bool hole_accepted =
             fused.second == FrameResult::kAccepted || fused.second == FrameResult::kReinitialised;
@@ -375,9 +394,10 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
 
       if (video && frame.camera == 1 && (exposure_index - 1) % mission.video_every == 0) {
         const Clock::time_point v0 = Clock::now();
-        RenderOptions ro;
-        ro.supersample = 1;
-        const RenderResult ext = renderer.render(external_cam, T_W_ext, sim.trueQ(), ro);
+        RenderOptions ro = loopRenderOptions();
+        ro.T_W_robot = trueTilt();
+        renderer.render(external_cam, T_W_ext, sim.trueQ(), ro, &external_image);
+        const RenderResult& ext = external_image;
         std::vector<VideoPanel> panels(3);
         // cam0 is the previous pending frame's image: re-render is avoided by keeping it.
         for (int i = 0; i < 2; ++i) {
@@ -393,7 +413,8 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
           Eigen::Isometry3d T_W_C;
           if (hole_now.status == TargetStatus::kTracking &&
               tracker.cameraPoseAt(i, frame.exposure_ns, &T_W_C)) {
-            p.hole_estimate = projectedRim(r.belief, T_W_C, hole_now.T_W, scene.hole_diameter_m);
+            p.hole_estimate = projectedRim(r.belief, believedTilt(state) * T_W_C, hole_now.T_W,
+                                           scene.hole_diameter_m);
           }
         }
         panels[0].title = "cam0";
@@ -402,9 +423,9 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         panels[0].rgb = last_cam0_rgb.empty() ? nullptr : &last_cam0_rgb;
         panels[0].width = last_cam0_w;
         panels[0].height = last_cam0_h;
-        panels[1].rgb = &frame.image.rgb;
-        panels[1].width = frame.image.width;
-        panels[1].height = frame.image.height;
+        panels[1].rgb = &frame.image->rgb;
+        panels[1].width = frame.image->width;
+        panels[1].height = frame.image->height;
         char line1[160], line2[160];
         std::snprintf(line1, sizeof(line1), "t %.2f s   state %s   yaw %.1f deg -> %.1f deg", t,
                       toString(task.state()), state.q[0] * 180.0 / M_PI,
@@ -416,10 +437,11 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         st.mission += since(v0);
       }
       if (frame.camera == 0 && video) {
-        last_cam0_rgb = frame.image.rgb;
-        last_cam0_w = frame.image.width;
-        last_cam0_h = frame.image.height;
+        last_cam0_rgb = frame.image->rgb;
+        last_cam0_w = frame.image->width;
+        last_cam0_h = frame.image->height;
       }
+      image_pool.push_back(std::move(frame.image));
     }
     st.mission += 0.0;
 

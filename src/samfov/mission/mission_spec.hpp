@@ -19,7 +19,7 @@ struct CameraSensorSpec {
   double exposure_s = 0.004;     // exposure time: motion blur of the image motion during it
   double latency_s = 0.030;      // mid-exposure to delivery
   double noise_std = 2.0;        // Gaussian sensor noise, grey levels
-  int supersample = 2;           // renderer supersampling (loop mode)
+  int supersample = 1;           // renderer supersampling (1: the renderer's loop mode)
 };
 
 /// Extrinsic error of the cameras that the estimator does not know: each camera's T_mount_C
@@ -61,8 +61,8 @@ struct MissionSpec {
   /// The robot and its truth: mode, controller, initial_q_deg, admittance, gains, model_error,
   /// noise, sim, urdf, log_decimation, as a scenario has them (datasets/scenarios/README.md).
   Scenario robot;
-  CameraSensorSpec cam0{"", 0.004, 0.030, 2.0, 2};
-  CameraSensorSpec cam1{"", 0.004, 0.030, 2.0, 2};
+  CameraSensorSpec cam0;
+  CameraSensorSpec cam1;
   double camera_rate_hz = 30.0;
   CalibrationErrorSpec calibration_error;
   FovSpec fov;

@@ -106,6 +106,17 @@ void PegInHoleTask::moveTo(const Eigen::Isometry3d& target, double speed, double
   move_end_s_ = t + duration;
 }
 
+Eigen::Isometry3d PegInHoleTask::holeFrame(const MissionInputs& in) const {
+  Eigen::Isometry3d T = in.hole.T_W;
+  // The hole's axis is the top face's normal: the tags' pose gives it far better than the
+  // mouth ellipse's shape does (a few degrees of tilt wedge a peg with 2.5 mm of clearance).
+  if (in.box.status == TargetStatus::kTracking) {
+    const Eigen::Vector3d z_box = in.box.T_W.linear().col(2);
+    T.linear() = rotationBetween(T.linear().col(2), z_box) * T.linear();
+  }
+  return T;
+}
+
 void PegInHoleTask::holdHere(double t) {
   path_ = EeTrajectory(T_W_Ed_);
   move_end_s_ = t;
@@ -147,7 +158,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
 
     case MissionState::kFovAdjust:
       if (tracking(in.hole) && in.hole.accepted >= 3 && in.yaw_settled && in.fov_planned) {
-        T_W_H_ = in.hole.T_W;
+        T_W_H_ = holeFrame(in);
         moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
                ins.approach_speed_m_s, t);
         enter(MissionState::kApproach, t,
@@ -177,7 +188,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
         events_.push_back(
             {t, state_, state_, fmt("hole re-acquired after %.1f s; resuming", t - lost_since_)});
         lost_since_ = -1.0;
-        T_W_H_ = in.hole.T_W;
+        T_W_H_ = holeFrame(in);
         const double h =
             state_ == MissionState::kApproach ? ins.approach_height_m : ins.align_height_m;
         moveTo(poseAboveHole(h, Eigen::Vector2d::Zero()), ins.approach_speed_m_s, t);
@@ -186,7 +197,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       }
       if (!moveDone(t)) break;
       if (state_ == MissionState::kApproach) {
-        T_W_H_ = in.hole.T_W;
+        T_W_H_ = holeFrame(in);
         moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
                0.5 * ins.approach_speed_m_s, t);
         cam1_updates_at_align_ = in.cam1_hole_updates;
@@ -203,7 +214,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       if ((!cam1_confirmed && !cam1_timeout) || t - align_confirmed_since_ < ins.align_settle_s) {
         break;
       }
-      T_W_H_ = in.hole.T_W;
+      T_W_H_ = holeFrame(in);
       const Eigen::Vector3d z = T_W_H_.linear().col(2);
       const Eigen::Vector3d e = T_W_E_.translation() - T_W_H_.translation();
       const double lateral = (e - e.dot(z) * z).norm();

@@ -95,6 +95,8 @@ class PegInHoleTask {
   void moveTo(const Eigen::Isometry3d& target, double speed, double t);
   bool moveDone(double t) const { return t >= move_end_s_; }
   void holdHere(double t);
+  /// The hole estimate's position with the box's top-face normal as its axis (when tracked).
+  Eigen::Isometry3d holeFrame(const MissionInputs& in) const;
 
   MissionSpec spec_;
   double K_axial_;

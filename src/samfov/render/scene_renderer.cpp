@@ -231,7 +231,7 @@ void SceneRenderer::render(const CameraModel& cam, const Eigen::Isometry3d& T_W_
           capsule.body >= 0 ? data.T_W_body[capsule.body] : Eigen::Isometry3d::Identity();
       DrawItem item;
       item.mesh = capsule.mesh.get();
-      item.T_C_model = T_C_W * T_W_body * capsule.T_body_capsule;
+      item.T_C_model = T_C_W * options.T_W_robot * T_W_body * capsule.T_body_capsule;
       item.albedo = capsule.peg ? kPegAlbedo : kArmAlbedo;
       item.label = capsule.peg ? kLabelPeg : kLabelArm;
       items.push_back(item);

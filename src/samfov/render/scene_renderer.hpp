@@ -66,6 +66,9 @@ struct RenderOptions {
   int supersample = 3;                 // k: render at k x resolution, box-filter k x k (1..8)
   std::uint64_t seed = 0;              // noise seed: equal seeds give identical images
   bool draw_robot = true;              // draw the arm capsules and the peg
+  /// Pose of the robot's chain root in W (identity: the root is W). A suspended platform's tilt
+  /// moves the whole robot about the suspension point while the scene stays.
+  Eigen::Isometry3d T_W_robot = Eigen::Isometry3d::Identity();
   /// Noise from a fixed table of 4096 normal quantiles indexed by 12-bit fields of a SplitMix64
   /// stream (render_detail::FastGaussianStream: >10x cheaper; tails cut at 3.7 sigma) instead of
   /// SplitMix64 + Marsaglia's polar method. Still seeded: equal seeds give identical images (but

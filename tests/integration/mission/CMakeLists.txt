@@ -15,3 +15,13 @@ add_test(NAME sim_campaign_margin_quick
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/sim_campaign.py margin --quick --check
     --samfov $<TARGET_FILE:samfov> --out ${PROJECT_BINARY_DIR}/campaign_margin_quick)
 set_tests_properties(sim_campaign_margin_quick PROPERTIES LABELS integration TIMEOUT 300)
+# The autonomous peg-in-hole mission (samfov run), end to end.
+samfov_add_test(test_peg_in_hole_mission
+  SOURCES test_peg_in_hole_mission.cpp
+  DEPS samfov::mission
+  LABELS integration TIMEOUT 900)
+samfov_add_test(test_run_cli
+  SOURCES test_run_cli.cpp
+  DEPS samfov::core
+  LABELS integration TIMEOUT 300)
+add_dependencies(test_run_cli samfov)
