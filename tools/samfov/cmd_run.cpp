@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -57,10 +58,10 @@ int runMissionCli(const RunCliOptions& opt) {
                 mission::toString(e.to), e.reason.c_str());
   }
   std::printf(
-      "  insertion depth %.1f mm of %.1f mm (max %.1f mm), peak contact force %.1f N, "
-      "%d retries\n",
-      r.final_depth_m * 1e3, r.hole_depth_m * 1e3, r.max_depth_m * 1e3, r.peak_contact_force_N,
-      r.retries);
+      "  true insertion depth %.1f mm of %.1f mm when verified (max %.1f mm), peak contact "
+      "force %.1f N, %d retries\n",
+      std::max(0.0, r.inserted_depth_m) * 1e3, r.hole_depth_m * 1e3,
+      std::max(0.0, r.max_depth_m) * 1e3, r.peak_contact_force_N, r.retries);
   std::printf("  tracker error at insert: box %.1f mm, hole %.1f mm; false holes %d of %d frames\n",
               r.box_error_at_insert_m * 1e3, r.hole_error_at_insert_m * 1e3, r.false_hole_frames,
               r.camera_frames);

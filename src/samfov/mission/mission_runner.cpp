@@ -534,6 +534,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     result.peak_contact_force_N = std::max(result.peak_contact_force_N, contact_force);
     result.max_depth_m = std::max(result.max_depth_m, depth_true);
     result.final_depth_m = depth_true;
+    if (task.succeeded() && result.inserted_depth_m < 0.0) result.inserted_depth_m = depth_true;
     if (log && (log_counter++ % robot_spec.log_decimation) == 0) {
       std::vector<double> v{t};
       for (int i = 0; i < kDof; ++i) v.push_back(sim.trueQ()[i]);
@@ -609,6 +610,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     j["time_to_state_s"] = times;
     j["final_depth_m"] = result.final_depth_m;
     j["max_depth_m"] = result.max_depth_m;
+    j["inserted_depth_m"] = result.inserted_depth_m;
     j["hole_depth_m"] = result.hole_depth_m;
     j["depth_fraction"] = result.max_depth_m / result.hole_depth_m;
     j["peak_contact_force_N"] = result.peak_contact_force_N;

@@ -47,7 +47,8 @@ struct MissionResult {
   StageTimes stages;
   std::vector<MissionEvent> events;
   /// True insertion depth of the tool tip below the true hole's mouth (simulator), m.
-  double final_depth_m = 0.0;
+  double final_depth_m = 0.0;      // at the end (after retract: above the mouth, negative)
+  double inserted_depth_m = -1.0;  // when verify confirmed the insertion (-1: never)
   double max_depth_m = -1e9;
   double hole_depth_m = 0.0;
   double peak_contact_force_N = 0.0;  // true contact force on the peg (simulator)

@@ -165,7 +165,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
               fmt("hole tracked by cam0 (%.0f measurements, confidence %.2f), yaw settled",
                   in.hole.accepted, in.hole.confidence));
       } else if (t - state_start_ > kViewTimeoutS) {
-        fail(t, fmt("the hole was not seen within %.0f s of optimising the view (box %s)",
+        fail(t, fmt("the hole was not seen within %.0f s of optimising the view (box ",
                     kViewTimeoutS) +
                     (tracking(in.box) ? "tracked" : "not tracked") + ")");
       }
