@@ -353,9 +353,10 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         rig.hole_false = (rig.hole.center_C - p_true_C).norm() > kFalseHoleM;
         if (rig.hole_false) ++result.false_hole_frames;
       }
-      // cam1 looks along the tool: its view localises the hole only once the tool is above
-      // the estimate (align on); before, cam0 alone localises.
-      const bool fuse = frame.camera == 0 || task.state() == MissionState::kAlign ||
+      // cam1 looks along the tool: its view localises the hole only once the tool heads for
+      // the estimate (approach on); before, cam0 alone localises.
+      const bool fuse = frame.camera == 0 || task.state() == MissionState::kApproach ||
+                        task.state() == MissionState::kAlign ||
                         task.state() == MissionState::kInsert;
       if (fuse) {
         CameraFrame cf;

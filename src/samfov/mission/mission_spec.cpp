@@ -99,8 +99,8 @@ MissionSpec parseMission(const yaml::Node& root) {
   if (root.has("insertion")) {
     const yaml::Node n = root["insertion"];
     n.requireOnlyKeys({"approach_height_m", "align_height_m", "approach_speed_m_s",
-                       "insert_speed_m_s", "max_force_N", "depth_fraction", "align_tolerance_m",
-                       "align_settle_s", "search_radius_m", "search_pitch_m", "search_speed_m_s",
+                       "insert_speed_m_s", "max_force_N", "depth_fraction", "align_settle_s",
+                       "search_radius_m", "search_pitch_m", "search_speed_m_s", "search_force_N",
                        "jam_timeout_s", "max_retries", "retract_height_m"});
     InsertionSpec& s = m.insertion;
     s.approach_height_m = inRange(n, "approach_height_m", s.approach_height_m, 0.02, 0.5);
@@ -112,11 +112,11 @@ MissionSpec parseMission(const yaml::Node& root) {
     s.insert_speed_m_s = inRange(n, "insert_speed_m_s", s.insert_speed_m_s, 1e-4, 0.1);
     s.max_force_N = inRange(n, "max_force_N", s.max_force_N, 0.5, 100.0);
     s.depth_fraction = inRange(n, "depth_fraction", s.depth_fraction, 0.1, 1.0);
-    s.align_tolerance_m = inRange(n, "align_tolerance_m", s.align_tolerance_m, 1e-4, 0.02);
     s.align_settle_s = nonNegative(n, "align_settle_s", s.align_settle_s);
     s.search_radius_m = inRange(n, "search_radius_m", s.search_radius_m, 0.0, 0.03);
     s.search_pitch_m = inRange(n, "search_pitch_m", s.search_pitch_m, 1e-4, 0.01);
     s.search_speed_m_s = inRange(n, "search_speed_m_s", s.search_speed_m_s, 1e-4, 0.05);
+    s.search_force_N = inRange(n, "search_force_N", s.search_force_N, 0.1, 100.0);
     s.jam_timeout_s = positive(n, "jam_timeout_s", s.jam_timeout_s);
     if (n.has("max_retries")) {
       s.max_retries = n["max_retries"].asInt();

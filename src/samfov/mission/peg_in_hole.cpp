@@ -173,7 +173,10 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
 
     case MissionState::kApproach:
     case MissionState::kAlign: {
-      if (!tracking(in.hole)) {
+      // Until the final descent the hole must stay tracked; after it the estimate is frozen
+      // (the peg itself hides the mouth from cam1 there).
+      const bool frozen = state_ == MissionState::kAlign && descended_;
+      if (!frozen && !tracking(in.hole)) {
         if (lost_since_ < 0.0) {
           lost_since_ = t;
           holdHere(t);
@@ -189,42 +192,47 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
             {t, state_, state_, fmt("hole re-acquired after %.1f s; resuming", t - lost_since_)});
         lost_since_ = -1.0;
         T_W_H_ = holeFrame(in);
-        const double h =
-            state_ == MissionState::kApproach ? ins.approach_height_m : ins.align_height_m;
-        moveTo(poseAboveHole(h, Eigen::Vector2d::Zero()), ins.approach_speed_m_s, t);
+        moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
+               ins.approach_speed_m_s, t);
         align_confirmed_since_ = -1.0;
         break;
       }
       if (!moveDone(t)) break;
       if (state_ == MissionState::kApproach) {
         T_W_H_ = holeFrame(in);
-        moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
+        moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
                0.5 * ins.approach_speed_m_s, t);
         cam1_updates_at_align_ = in.cam1_hole_updates;
         align_confirmed_since_ = -1.0;
+        descended_ = false;
         enter(MissionState::kAlign, t,
-              fmt("above the hole (%.0f mm); descending to %.0f mm for cam1",
-                  ins.approach_height_m * 1e3, ins.align_height_m * 1e3));
+              fmt("above the hole (%.0f mm): cam1 refines the estimate",
+                  ins.approach_height_m * 1e3));
         break;
       }
-      // align: wait for cam1's close view to refine the estimate, correct, then insert.
-      if (align_confirmed_since_ < 0.0) align_confirmed_since_ = t;
-      const bool cam1_confirmed = in.cam1_hole_updates >= cam1_updates_at_align_ + 5;
-      const bool cam1_timeout = t - align_confirmed_since_ > 2.0 * spec_.lost_timeout_s;
-      if ((!cam1_confirmed && !cam1_timeout) || t - align_confirmed_since_ < ins.align_settle_s) {
+      if (!descended_) {
+        // cam1, straight above the mouth, refines the estimate; then the final descent.
+        if (align_confirmed_since_ < 0.0) align_confirmed_since_ = t;
+        cam1_confirmed_ = in.cam1_hole_updates >= cam1_updates_at_align_ + 5;
+        const bool cam1_timeout = t - align_confirmed_since_ > 2.0 * spec_.lost_timeout_s;
+        if ((!cam1_confirmed_ && !cam1_timeout) ||
+            t - align_confirmed_since_ < ins.align_settle_s) {
+          break;
+        }
+        T_W_H_ = holeFrame(in);
+        moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
+               0.5 * ins.approach_speed_m_s, t);
+        descended_ = true;
+        events_.push_back({t, state_, state_,
+                           (cam1_confirmed_ ? std::string("cam1 confirmed the hole")
+                                            : std::string("cam1 did not confirm the hole: "
+                                                          "cam0's estimate")) +
+                               fmt("; descending to %.0f mm", ins.align_height_m * 1e3)});
         break;
       }
-      T_W_H_ = holeFrame(in);
       const Eigen::Vector3d z = T_W_H_.linear().col(2);
       const Eigen::Vector3d e = T_W_E_.translation() - T_W_H_.translation();
       const double lateral = (e - e.dot(z) * z).norm();
-      if (lateral > ins.align_tolerance_m) {
-        moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
-               0.25 * ins.approach_speed_m_s, t);
-        align_confirmed_since_ = -1.0;
-        cam1_updates_at_align_ = in.cam1_hole_updates;
-        break;
-      }
       ref_depth_ = -ins.align_height_m;
       best_depth_ = depth_;
       progress_at_ = t;
@@ -232,21 +240,19 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       spiral_active_ = false;
       spiral_angle_ = 0.0;
       lateral_offset_.setZero();
-      enter(MissionState::kInsert, t,
-            fmt("tip %.2f mm from the hole axis", lateral * 1e3) +
-                (cam1_confirmed ? " (cam1 confirmed the hole)"
-                                : " (cam1 did not confirm the hole: cam0's estimate)"));
+      enter(MissionState::kInsert, t, fmt("tip %.2f mm from the hole axis", lateral * 1e3));
       break;
     }
 
     case MissionState::kInsert: {
       direct_reference = true;
-      const double force_lead = ins.max_force_N / K_axial_;
+      // Searching, press lightly: the friction then lets the tip follow the spiral.
+      const double force_lead = (spiral_active_ ? ins.search_force_N : ins.max_force_N) / K_axial_;
       const double target_depth = hole_depth_ + 0.003;  // push lightly on the bottom
       ref_depth_ =
           std::min({ref_depth_ + ins.insert_speed_m_s * kDt, depth_ + force_lead, target_depth});
       axial_force_ = K_axial_ * std::max(0.0, ref_depth_ - depth_);
-      const bool at_limit = ref_depth_ - depth_ > 0.8 * force_lead;
+      const bool at_limit = ref_depth_ - depth_ > 0.8 * ins.max_force_N / K_axial_;
       if (depth_ > best_depth_ + 0.001) {
         best_depth_ = depth_;
         progress_at_ = t;
@@ -301,10 +307,12 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
           break;
         }
         spiral_active_ = false;
-        moveTo(poseAboveHole(ins.align_height_m, Eigen::Vector2d::Zero()),
+        // Back off to above the hole, where cam1 re-estimates it.
+        moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
                0.5 * ins.approach_speed_m_s, t);
         cam1_updates_at_align_ = in.cam1_hole_updates;
         align_confirmed_since_ = -1.0;
+        descended_ = false;
         enter(MissionState::kAlign, t,
               jam + fmt("; backing off and re-estimating (retry %.0f of %.0f)", retries_,
                         ins.max_retries));

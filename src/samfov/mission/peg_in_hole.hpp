@@ -119,6 +119,8 @@ class PegInHoleTask {
   double box_seen_since_ = -1.0;
   int cam1_updates_at_align_ = 0;
   double align_confirmed_since_ = -1.0;
+  bool descended_ = false;  // align: the final descent to align_height_m has begun
+  bool cam1_confirmed_ = false;
   double lost_since_ = -1.0;
   MissionState resume_state_ = MissionState::kApproach;
 

@@ -25,3 +25,9 @@ samfov_add_test(test_run_cli
   DEPS samfov::core
   LABELS integration TIMEOUT 300)
 add_dependencies(test_run_cli samfov)
+# CI's short sample of tools/mission_campaign.py (the 10-seed campaign): seed 1 of each base mode
+# with model error, noise and calibration error must succeed.
+add_test(NAME mission_campaign_quick
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/mission_campaign.py --seeds 1 --jobs 1
+    --check 1 --samfov $<TARGET_FILE:samfov> --out ${PROJECT_BINARY_DIR}/mission_campaign_quick)
+set_tests_properties(mission_campaign_quick PROPERTIES LABELS integration TIMEOUT 900)
