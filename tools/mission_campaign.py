@@ -8,7 +8,7 @@ Usage:
 For each mode it runs datasets/missions/peg_in_hole_errors_<mode>.yaml (model error, noise and
 calibration error) with --seed 1..N, no video, and writes OUT/campaign.md and OUT/campaign.json:
 one row per seed (success, failure reason, depth reached, peak contact force, retries, tracker
-errors at insert, wall time). With --check K it exits 1 unless at least K seeds of every mode
+errors at insert, wall time). --resume keeps finished seeds. With --check K it exits 1 unless at least K seeds of every mode
 succeeded. Exit 2 on a usage or tool error.
 """
 import argparse
@@ -21,17 +21,23 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def run_one(samfov, mode, seed, out):
+def run_one(samfov, mode, seed, out, resume):
     mission = os.path.join(ROOT, "datasets", "missions", f"peg_in_hole_errors_{mode}.yaml")
     run_dir = os.path.join(out, mode, f"seed{seed:02d}")
+    summary_path = os.path.join(run_dir, "summary.json")
+    if resume and os.path.exists(summary_path):
+        return summarise(mode, seed, summary_path)
     cmd = [samfov, "run", mission, "--out", run_dir, "--seed", str(seed), "--no-video",
            "--no-plot", "--quiet"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
-    summary_path = os.path.join(run_dir, "summary.json")
     if proc.returncode not in (0, 3) or not os.path.exists(summary_path):
         return {"mode": mode, "seed": seed, "success": False,
                 "failure_reason": "samfov run exited %d: %s" % (proc.returncode,
                                                                 proc.stderr.strip()[-200:])}
+    return summarise(mode, seed, summary_path)
+
+
+def summarise(mode, seed, summary_path):
     with open(summary_path) as f:
         s = json.load(f)
     return {"mode": mode, "seed": seed, "success": s["success"],
@@ -51,13 +57,16 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=os.path.join(ROOT, "runs", "mission_campaign"))
     ap.add_argument("--check", type=int, default=None)
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the seeds whose summary.json exists in OUT")
     args = ap.parse_args()
     if not os.access(args.samfov, os.X_OK):
         sys.stderr.write(f"mission_campaign.py: error: {args.samfov} is not executable\n")
         return 2
-    jobs = [(m, s) for m in args.modes for s in range(1, args.seeds + 1)]
+    # Seeds interleaved across the modes, so a campaign cut short still covers every mode.
+    jobs = [(m, s) for s in range(1, args.seeds + 1) for m in args.modes]
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        rows = list(pool.map(lambda j: run_one(args.samfov, j[0], j[1], args.out), jobs))
+        rows = list(pool.map(lambda j: run_one(args.samfov, j[0], j[1], args.out, args.resume), jobs))
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "campaign.json"), "w") as f:
         json.dump(rows, f, indent=2)

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <random>
@@ -287,11 +288,11 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   std::vector<std::uint8_t> last_cam0_rgb;
   int last_cam0_w = 0, last_cam0_h = 0;
   long log_counter = 0;
+  std::map<int, long> status_counts;  // controller status per control period
 
   for (long k = 0; k < steps; ++k) {
     const double t = k * dt;
     const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    Clock::time_point t0 = Clock::now();
     state = robot.read();
     tracker.addJointState(t_ns, state.q);
 
@@ -444,7 +445,6 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
       }
       image_pool.push_back(std::move(frame.image));
     }
-    st.mission += 0.0;
 
     // The FoV optimizer on the estimates (from observe on); the expected hole from the box
     // layout stands in for the hole until the hole itself is tracked.
@@ -487,11 +487,9 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     in.box = box_est;
     in.hole = hole_est;
     in.cam1_hole_updates = cam1_hole_updates;
-    const ShapedReference yaw_now = yaw_gen.current();
     in.yaw_settled =
         yaw_gen.shaper().atRest() && std::abs(state.q[0] - yaw_gen.target()) < 2.0 * M_PI / 180.0;
     in.fov_planned = !planner || (plans_at_adjust >= 0 && planner->plans() > plans_at_adjust);
-    (void)yaw_now;
     const MissionState before = task.state();
     task.update(in, references);
     if (before != MissionState::kInsert && task.state() == MissionState::kInsert &&
@@ -522,7 +520,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     const ControlStatus status = controller.step(state, references, command);
     robot.write(command);
     st.control += since(c0);
-    (void)status;
+    ++status_counts[static_cast<int>(status)];
 
     // The truth, for the log and the summary.
     forwardKinematics(truth, truth_data, sim.trueQ());
@@ -573,7 +571,6 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
       last_progress = Clock::now();
       options.progress(t, task.state(), since(wall_start));
     }
-    (void)t0;
   }
 
   result.success = task.succeeded() && !sim_failed;
@@ -635,6 +632,9 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
           {{"t", e.t}, {"from", toString(e.from)}, {"to", toString(e.to)}, {"reason", e.reason}});
     }
     j["events"] = ev;
+    nlohmann::json statuses;
+    for (const auto& [code, count] : status_counts) statuses[statusName(code)] = count;
+    j["controller_status_counts"] = statuses;
     j["notes"] = result.notes;
     j["log_rows"] = log ? log->rows() : 0;
     j["video_frames"] = video ? video->frames() : 0;
