@@ -25,9 +25,8 @@ Eigen::Matrix3d rotationBetween(const Eigen::Vector3d& a, const Eigen::Vector3d&
 }
 
 // Depths and offsets below, in the hole frame of the estimate.
-constexpr double kEnteredDepthM = 0.006;    // the peg is inside the mouth beyond this
-constexpr double kOnSurfaceDepthM = 0.004;  // resting on the top face, rim or chamfer
-constexpr double kLandedHoldS = 0.3;        // force at the limit this long: landed, search
+constexpr double kEnteredDepthM = 0.006;  // the peg is inside the mouth beyond this
+constexpr double kLandedHoldS = 0.3;      // force at the limit this long: landed, search
 constexpr double kVerifyHoldS = 0.5;
 constexpr double kViewTimeoutS = 20.0;  // fov_adjust: the hole must be seen within this
 
@@ -236,7 +235,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       ref_depth_ = -ins.align_height_m;
       best_depth_ = depth_;
       progress_at_ = t;
-      at_limit_since_ = -1.0;
+      landed_ = false;
       spiral_active_ = false;
       spiral_angle_ = 0.0;
       lateral_offset_.setZero();
@@ -265,9 +264,13 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
                   hole_depth_ * 1e3, axial_force_));
         break;
       }
-      // Inside the mouth, the walls guide the peg: let the lateral reference follow the tip.
+      // The believed depth carries the estimate's error along the axis (millimetres), so a
+      // landing is judged from the motion: stalled at the force limit, not yet half-way down.
+      // The peg is in the mouth once it is kEnteredDepthM below where it landed; there the
+      // walls guide it, and the lateral reference follows the tip.
       const Eigen::Vector3d lat_H = T_W_H_.linear().transpose() * lateral_W;
-      if (depth_ > kEnteredDepthM) {
+      const double entered_below = landed_ ? landed_depth_ + kEnteredDepthM : kEnteredDepthM;
+      if (depth_ > entered_below) {
         if (spiral_active_) {
           events_.push_back({t, state_, state_,
                              fmt("the peg entered the hole at %.1f mm from the estimate",
@@ -275,17 +278,15 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
           spiral_active_ = false;
         }
         lateral_offset_ = lat_H.head<2>();
-      } else if (at_limit && depth_ < kOnSurfaceDepthM) {
-        if (at_limit_since_ < 0.0) at_limit_since_ = t;
-        if (!spiral_active_ && t - at_limit_since_ > kLandedHoldS && ins.search_radius_m > 0.0) {
-          spiral_active_ = true;
-          spiral_angle_ = 0.0;
-          events_.push_back(
-              {t, state_, state_,
-               fmt("landed on the rim at depth %.1f mm: spiral search", depth_ * 1e3)});
-        }
-      } else {
-        at_limit_since_ = -1.0;
+      } else if (!spiral_active_ && at_limit && t - progress_at_ > kLandedHoldS &&
+                 depth_ < 0.5 * hole_depth_ && ins.search_radius_m > 0.0) {
+        spiral_active_ = true;
+        spiral_angle_ = 0.0;
+        landed_ = true;
+        landed_depth_ = depth_;
+        events_.push_back(
+            {t, state_, state_,
+             fmt("landed on the rim at believed depth %.1f mm: spiral search", depth_ * 1e3)});
       }
       std::string jam;
       if (spiral_active_) {

@@ -130,7 +130,8 @@ class PegInHoleTask {
   double axial_force_ = 0.0;
   double best_depth_ = 0.0;
   double progress_at_ = 0.0;
-  double at_limit_since_ = -1.0;
+  bool landed_ = false;        // the peg stalled on the surface in this insert attempt
+  double landed_depth_ = 0.0;  // believed depth where it did
   bool spiral_active_ = false;
   double spiral_angle_ = 0.0;
   Eigen::Vector2d lateral_offset_ = Eigen::Vector2d::Zero();

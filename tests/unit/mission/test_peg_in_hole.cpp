@@ -139,6 +139,21 @@ TEST(PegInHoleTask, RimLandingStartsTheSpiralAndFindsTheHole) {
   EXPECT_TRUE(entered);
 }
 
+TEST(PegInHoleTask, RimLandingIsFoundWhateverTheEstimatesDepthError) {
+  // The estimate is 2 mm off the axis and 4 mm too low: on the top face the tip believes it is
+  // 4 mm deep. The landing must still be recognised from the stall, and the entry from the
+  // descent below it.
+  for (const double dz : {-0.004, 0.003}) {
+    SCOPED_TRACE(dz);
+    Harness h;
+    h.world.opening_radius = 0.0008;
+    const Eigen::Vector3d wrong = h.world.p_hole_true + Eigen::Vector3d(0.002, 0.0, dz);
+    h.run(60.0, holePose(wrong));
+    ASSERT_EQ(h.task->state(), MissionState::kDone) << h.task->failureReason();
+    EXPECT_EQ(h.task->retries(), 0);
+  }
+}
+
 TEST(PegInHoleTask, UnreachableHoleJamsRetriesAndFails) {
   Harness h;
   h.spec.insertion.max_retries = 2;
