@@ -23,6 +23,10 @@ hole:
   diameter_m: 0.030
   depth_m: 0.060
   rim_width_m: 0.006                  # the visible rim drawn around the mouth
+  chamfer_m: 0.0                      # optional, default 0: width of a 45 deg chamfer at the
+                                      # mouth (mouth radius diameter_m / 2 + chamfer_m, down to
+                                      # the bore chamfer_m below the top face); 0 <= chamfer_m <
+                                      # depth_m and < the box margin around the hole
 tags:
   - {id: 0, size_m: 0.080, T_O_tag: {xyz: [0.125, 0.085, 0.0], rpy_deg: [180, 0, 0]}}
   - {id: 1, size_m: 0.080, T_O_tag: {xyz: [0.125, -0.085, 0.0], rpy_deg: [180, 0, 0]}}

@@ -1,5 +1,7 @@
 #include "samfov/model/scene.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "samfov/core/error.hpp"
@@ -57,13 +59,29 @@ Scene loadScene(const std::string& path) {
   scene.T_W_O = yaml::asPoseXyzRpyDeg(box["T_W_O"]);
 
   const yaml::Node hole = root["hole"];
-  hole.requireOnlyKeys({"center_O", "diameter_m", "depth_m", "rim_width_m"});
+  hole.requireOnlyKeys({"center_O", "diameter_m", "depth_m", "rim_width_m", "chamfer_m"});
   scene.hole_center_O = hole["center_O"].asVector3();
   scene.hole_diameter_m = hole["diameter_m"].asDouble();
   scene.hole_depth_m = hole["depth_m"].asDouble();
   scene.hole_rim_width_m = hole.getDouble("rim_width_m", scene.hole_rim_width_m);
   if (scene.hole_diameter_m <= 0.0) hole["diameter_m"].fail("expected a positive diameter");
   if (scene.hole_depth_m <= 0.0) hole["depth_m"].fail("expected a positive depth");
+  scene.hole_chamfer_m = hole.getDouble("chamfer_m", scene.hole_chamfer_m);
+  if (hole.has("chamfer_m")) {
+    // The material between the bore and the nearest side face of the box.
+    const double box_margin =
+        std::min(0.5 * scene.box_size_m.x() - std::abs(scene.hole_center_O.x()),
+                 0.5 * scene.box_size_m.y() - std::abs(scene.hole_center_O.y())) -
+        0.5 * scene.hole_diameter_m;
+    if (scene.hole_chamfer_m < 0.0) hole["chamfer_m"].fail("expected a chamfer width >= 0");
+    if (scene.hole_chamfer_m >= scene.hole_depth_m) {
+      hole["chamfer_m"].fail("expected a chamfer narrower than the hole's depth");
+    }
+    if (scene.hole_chamfer_m >= box_margin) {
+      hole["chamfer_m"].fail("expected a chamfer narrower than the box margin around the hole (" +
+                             std::to_string(box_margin) + " m)");
+    }
+  }
 
   const yaml::Node tags = root["tags"];
   if (!tags.isSequence() || tags.size() == 0) tags.fail("expected a non-empty list of tags");

@@ -31,6 +31,11 @@ struct Scene {
   double hole_diameter_m = 0.03;
   double hole_depth_m = 0.06;
   double hole_rim_width_m = 0.006;
+  /// Width of a 45 deg chamfer at the mouth (0: a sharp edge): the mouth's radius is
+  /// hole_diameter_m / 2 + hole_chamfer_m at the top face, narrowing to the bore at
+  /// hole_chamfer_m below it. loadScene() requires 0 <= chamfer < min(depth, box margin), the box
+  /// margin being the material between the bore and the nearest side face of the box.
+  double hole_chamfer_m = 0.0;
   std::vector<TagMarker> tags;
 
   /// Pose of the hole frame H in the box frame (z up, out of the box).

@@ -11,6 +11,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,6 +19,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "samfov/core/error.hpp"
@@ -90,6 +92,12 @@ void checkParams(const SimParams& p) {
   if (!(p.contact_friction >= 0.0) || !finite(p.contact_friction)) {
     throw Error(where, "contact_friction: expected a finite value >= 0");
   }
+  if (!(p.contact_stiffness_N_m > 0.0) || !finite(p.contact_stiffness_N_m) ||
+      !(p.contact_damping_N_s_m >= 0.0) || !finite(p.contact_damping_N_s_m)) {
+    throw Error(where,
+                "contact_stiffness_N_m/contact_damping_N_s_m: expected finite values > 0 "
+                "and >= 0");
+  }
   if (!(p.q_noise_std_rad >= 0.0) || !(p.qd_noise_std_rad_s >= 0.0) || !finite(p.q_noise_std_rad) ||
       !finite(p.qd_noise_std_rad_s)) {
     throw Error(where, "q_noise_std_rad/qd_noise_std_rad_s: expected finite values >= 0");
@@ -125,6 +133,67 @@ void checkParams(const SimParams& p) {
     if (!(v >= 0.0) || !finite(v)) throw Error(where, "imu_*: expected finite values >= 0");
   }
 }
+
+// The vertices of the convex hull of `vertices` with every face moved inwards by `inset`
+// (brute force over vertex and plane triples, for the socket's pieces of at most 10 vertices;
+// Bullet's btGeometryUtil has centimetre tolerances, too coarse for millimetre pieces).
+std::vector<Eigen::Vector3d> shrinkHull(const std::vector<Eigen::Vector3d>& vertices,
+                                        const Eigen::Vector3d& inside, double inset) {
+  const double tol = 1e-12;
+  const std::size_t n = vertices.size();
+  std::vector<Eigen::Vector4d> planes;  // n . x <= d, |n| = 1
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      for (std::size_t k = j + 1; k < n; ++k) {
+        Eigen::Vector3d normal = (vertices[j] - vertices[i]).cross(vertices[k] - vertices[i]);
+        if (normal.norm() < 1e-12) continue;
+        normal.normalize();
+        if (normal.dot(inside - vertices[i]) > 0.0) normal = -normal;
+        const double d = normal.dot(vertices[i]);
+        bool supporting = true;
+        for (const Eigen::Vector3d& v : vertices)
+          supporting = supporting && normal.dot(v) <= d + tol;
+        bool known = false;
+        for (const Eigen::Vector4d& p : planes)
+          known = known || p.head<3>().dot(normal) > 1.0 - 1e-9;
+        if (supporting && !known)
+          planes.emplace_back(normal.x(), normal.y(), normal.z(), d - inset);
+      }
+    }
+  }
+  std::vector<Eigen::Vector3d> out;
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    for (std::size_t j = i + 1; j < planes.size(); ++j) {
+      for (std::size_t k = j + 1; k < planes.size(); ++k) {
+        Eigen::Matrix3d A;
+        A << planes[i].head<3>().transpose(), planes[j].head<3>().transpose(),
+            planes[k].head<3>().transpose();
+        if (std::abs(A.determinant()) < 1e-9) continue;
+        const Eigen::Vector3d x =
+            A.partialPivLu().solve(Eigen::Vector3d(planes[i][3], planes[j][3], planes[k][3]));
+        bool inner = true;
+        for (const Eigen::Vector4d& p : planes) inner = inner && p.head<3>().dot(x) <= p[3] + tol;
+        bool known = false;
+        for (const Eigen::Vector3d& v : out) known = known || (v - x).norm() < 1e-9;
+        if (inner && !known) out.push_back(x);
+      }
+    }
+  }
+  return out;
+}
+
+// A link's collision shape. Bullet keeps contact points (and gives them solver rows) while the
+// two surfaces are closer than the contact breaking threshold, by default 2 % of the shape's
+// bounding radius: 1.3 mm for the peg, so that a centred peg in the 27 mm bore (1 mm clearance)
+// fed about 20 idle rows to the solver. The threshold here is absolute.
+class LinkCompoundShape final : public btCompoundShape {
+ public:
+  explicit LinkCompoundShape(double breaking_threshold) : threshold_(breaking_threshold) {}
+  btScalar getContactBreakingThreshold(btScalar /*factor*/) const override { return threshold_; }
+
+ private:
+  double threshold_;
+};
 
 }  // namespace
 
@@ -231,6 +300,19 @@ struct BulletSimulator::Impl {
   VectorN elastic_torque = VectorN::Zero();   // tau_j
   VectorN qd_prev = VectorN::Zero();          // for the link acceleration of the elastic model
 
+  // Contact wrenches per body, accumulated over the substeps of the current period: impulses
+  // and their moments about the W origin; the largest substep force; the touching points.
+  struct ContactAccumulator {
+    Eigen::Vector3d impulse = Eigen::Vector3d::Zero();
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();  // sum of p_W x impulse
+    double normal_impulse = 0.0;
+    double peak_force = 0.0;
+    int points = 0;
+  };
+  std::array<ContactAccumulator, kDof> contact_sum;   // the period being stepped
+  std::array<ContactAccumulator, kDof> contact_last;  // the last complete period
+  double contact_period_s = 0.0;                      // its length
+
   // External force on a body (tests).
   int external_body = -1;
   Eigen::Vector3d external_force_W = Eigen::Vector3d::Zero();
@@ -286,6 +368,10 @@ struct BulletSimulator::Impl {
     world->setGravity(toBt(model.gravity_W));
     // The Coulomb-friction motors are coupled through the chain; give PGS enough iterations.
     world->getSolverInfo().m_numIterations = 50;
+    // Isotropic Coulomb friction: Bullet's multibody contacts otherwise get ONE friction row per
+    // point along an arbitrary tangent (btPlaneSpace1), so a push along the other tangent slides
+    // freely.
+    world->getSolverInfo().m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
 
     // Fixed base at the world origin (the world is the URDF root link); the base's mass and
     // inertia do not matter when it is fixed.
@@ -365,14 +451,61 @@ struct BulletSimulator::Impl {
     }
   }
 
-  // Every link carries its capsules (models/README: a URDF cylinder is a capsule) as a compound
-  // shape in its COM frame, or a 1 cm sphere when it has none. Bullet's constraint solver finds a
-  // multibody's constraints (here the friction motors) through its colliders' simulation
-  // island, so the colliders exist even without self-collision. Filter: the links are in their
+  // Every link carries its capsules (models/README: a URDF cylinder is a capsule; the peg is
+  // flat-ended, SimParams::flat_peg) as a compound shape in its COM frame, or a 1 cm sphere when
+  // it has none. Bullet's constraint solver finds a multibody's constraints (here the friction
+  // motors) through its colliders' simulation island, so the colliders exist even without
+  // self-collision. Filter: the links are in their
   // own group; with self_collision they collide with each other except parent/child pairs
   // (Bullet's btMultiBodyLinkCollider rule, disableParentCollision); otherwise with nothing.
   static constexpr int kRobotGroup = 1 << 6;  // past Bullet's predefined filter groups
   static constexpr int kSceneGroup = 1 << 7;
+  // Contact breaking threshold of the links' colliders (LinkCompoundShape): contact points
+  // live, and get solver rows, while the surfaces are within 0.5 mm, so a contact approaching at
+  // up to 2 m/s is caught one substep early.
+  static constexpr double kContactBreakingThreshold = 0.0005;
+
+  // The flat-ended peg (SimParams::flat_peg), in the capsule's frame: a cylinder of the capsule's
+  // radius and full length, whose end faces stand kPegRecess_m back from the capsule's ends, and
+  // on the tip's end face a ring of kPegRimSpheres spheres of radius kPegEdge_m touching the end
+  // plane and the cylinder's side. On a face the peg stands on the spheres: Bullet's GJK gives one
+  // contact point per convex pair, so a bare cylinder end rests on one wandering point and rocks;
+  // the ring is a stable polygon of points (its edge reads as a 0.5 mm round). The cylinder's
+  // edges are rounded by its margin, kPegEdge_m too.
+  static constexpr int kPegRimSpheres = 6;
+  static constexpr double kPegEdge_m = 0.0005;
+  static constexpr double kPegRecess_m = 0.0002;
+  void addFlatPeg(btCompoundShape* compound, const Capsule& capsule,
+                  const Eigen::Isometry3d& T_link_capsule, double tip_side) {
+    const double r = capsule.radius;
+    const double half = 0.5 * capsule.length + r;
+    auto cylinder = std::make_unique<btCylinderShapeZ>(btVector3(r, r, half - kPegRecess_m));
+    cylinder->setMargin(kPegEdge_m);  // btCylinderShape keeps its outer size: inside
+    compound->addChildShape(toBt(T_link_capsule), cylinder.get());
+    shapes.push_back(std::move(cylinder));
+    for (int k = 0; k < kPegRimSpheres; ++k) {
+      const double angle = 2.0 * kPi * (k + 0.5) / kPegRimSpheres;
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation() =
+          Eigen::Vector3d((r - kPegEdge_m) * std::cos(angle), (r - kPegEdge_m) * std::sin(angle),
+                          tip_side * (half - kPegEdge_m));
+      auto sphere = std::make_unique<btSphereShape>(kPegEdge_m);
+      compound->addChildShape(toBt(Eigen::Isometry3d(T_link_capsule * T)), sphere.get());
+      shapes.push_back(std::move(sphere));
+    }
+  }
+
+  // The peg: a capsule on the tool tip's body whose end (segment end + radius) is the tool tip.
+  // Returns the tip's side along the capsule's z axis (+1 or -1), or 0 for another capsule.
+  double pegTipSide(const Capsule& capsule) const {
+    if (model.ee_frame < 0) return 0.0;
+    const Frame& tip = model.frames[static_cast<std::size_t>(model.ee_frame)];
+    if (capsule.body != tip.body) return 0.0;
+    const Eigen::Vector3d p = capsule.T_body_capsule.inverse() * tip.T_body_frame.translation();
+    const double end = 0.5 * capsule.length + capsule.radius;
+    if (std::hypot(p.x(), p.y()) > 1e-4 || std::abs(std::abs(p.z()) - end) > 1e-4) return 0.0;
+    return p.z() > 0.0 ? 1.0 : -1.0;
+  }
 
   void addLinkColliders() {
     const int mask = kSceneGroup | (params.self_collision ? kRobotGroup : 0);
@@ -380,11 +513,16 @@ struct BulletSimulator::Impl {
       Eigen::Isometry3d T_link_body = Eigen::Isometry3d::Identity();
       T_link_body.linear() = R_body_link[i].transpose();
       T_link_body.translation() = -(R_body_link[i].transpose() * model.bodies[i].com);
-      auto compound = std::make_unique<btCompoundShape>();
+      auto compound = std::make_unique<LinkCompoundShape>(kContactBreakingThreshold);
       for (const Capsule& capsule : model.capsules) {
         if (capsule.body != i) continue;
-        auto shape = std::make_unique<btCapsuleShapeZ>(capsule.radius, capsule.length);
         const Eigen::Isometry3d T_link_capsule = T_link_body * capsule.T_body_capsule;
+        const double tip_side = params.flat_peg ? pegTipSide(capsule) : 0.0;
+        if (tip_side != 0.0) {
+          addFlatPeg(compound.get(), capsule, T_link_capsule, tip_side);
+          continue;
+        }
+        auto shape = std::make_unique<btCapsuleShapeZ>(capsule.radius, capsule.length);
         compound->addChildShape(toBt(T_link_capsule), shape.get());
         shapes.push_back(std::move(shape));
       }
@@ -417,13 +555,18 @@ struct BulletSimulator::Impl {
     }
   }
 
+  // Collision margin of the scene's convex pieces, inside their faces (btBoxShape keeps its
+  // half extents; the hulls are shrunk by it): exact faces, edges rounded by it. Bullet's 0.04 m
+  // default would round a 3 cm hole away.
+  static constexpr double kSceneMargin = 0.0005;
+
   btBoxShape* addBox(btCompoundShape* compound, const Eigen::Vector3d& lo,
                      const Eigen::Vector3d& hi, double yaw = 0.0,
                      const Eigen::Vector3d* center_override = nullptr) {
     const Eigen::Vector3d half = 0.5 * (hi - lo);
     if ((half.array() <= 1e-6).any()) return nullptr;
     auto box = std::make_unique<btBoxShape>(toBt(half));
-    box->setMargin(0.0005);  // Bullet's 0.04 default would round a 3 cm hole away
+    box->setMargin(kSceneMargin);  // btBoxShape keeps its half extents: the margin is inside
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     T.translation() = center_override ? *center_override : Eigen::Vector3d(0.5 * (hi + lo));
@@ -438,18 +581,41 @@ struct BulletSimulator::Impl {
     object->setCollisionShape(shape.get());
     object->setWorldTransform(toBt(T_W));
     object->setCollisionFlags(object->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-    object->setFriction(params.contact_friction);
+    // Bullet multiplies the two colliders' coefficients: the scene's 1 makes the link-scene
+    // friction SimParams::contact_friction (link-link contacts get its square).
+    object->setFriction(1.0);
+    object->setContactStiffnessAndDamping(params.contact_stiffness_N_m,
+                                          params.contact_damping_N_s_m);
     object->setRestitution(0.0);
     world->addCollisionObject(object.get(), kSceneGroup, kRobotGroup);
     shapes.push_back(std::move(shape));
     static_objects.push_back(std::move(object));
   }
 
+  // A convex piece of the socket: the hull of `vertices` (box frame O), shrunk by the collision
+  // margin so that hull + margin (what Bullet collides) has the given faces, edges rounded by it.
+  void addHull(btCompoundShape* compound, const std::vector<Eigen::Vector3d>& vertices) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& v : vertices) centroid += v;
+    centroid /= static_cast<double>(vertices.size());
+    auto hull = std::make_unique<btConvexHullShape>();
+    for (const Eigen::Vector3d& v : shrinkHull(vertices, centroid, kSceneMargin)) {
+      hull->addPoint(toBt(Eigen::Vector3d(v - centroid)), false);
+    }
+    hull->setMargin(kSceneMargin);
+    hull->recalcLocalAabb();  // after the margin: the cached AABB includes it
+    btTransform T = btTransform::getIdentity();
+    T.setOrigin(toBt(centroid));
+    compound->addChildShape(T, hull.get());
+    shapes.push_back(std::move(hull));
+  }
+
   void addScene(const Scene& scene) {
     addStaticObject(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), scene.floor_z_m),
                     Eigen::Isometry3d::Identity());
     // The box in its frame O (top-face centre, z up): four blocks around a square column that
-    // holds the hole, a ring of tangent walls inside the column, and a block under the hole.
+    // holds the hole, the socket's 16 convex sectors filling the column around the bore, and a
+    // block under the hole.
     auto compound = std::make_unique<btCompoundShape>();
     const Eigen::Vector3d size = scene.box_size_m;
     const double x0 = -0.5 * size.x(), x1 = 0.5 * size.x();
@@ -457,28 +623,117 @@ struct BulletSimulator::Impl {
     const double bottom = -size.z();
     const double radius = 0.5 * scene.hole_diameter_m;
     const double depth = std::min(scene.hole_depth_m, size.z());
+    const double chamfer = scene.hole_chamfer_m;
     if (radius <= 0.0 || depth <= 0.0) {
       addBox(compound.get(), {x0, y0, bottom}, {x1, y1, 0.0});
     } else {
-      constexpr int kWalls = 16;
-      const double wall = 0.01;
-      const double a = radius + wall;  // half side of the column
       const double hx = scene.hole_center_O.x(), hy = scene.hole_center_O.y();
+      const double room = std::min({x1 - hx, hx - x0, y1 - hy, hy - y0});
+      if (!std::isfinite(chamfer) || chamfer < 0.0 || chamfer >= depth ||
+          radius + chamfer >= room) {
+        throw Error("BulletSimulator::addStaticScene",
+                    "hole: expected 0 <= chamfer < depth and the mouth inside the box top");
+      }
+      const double a = std::min(radius + chamfer + 0.01, room);  // half side of the column
       addBox(compound.get(), {x0, y0, bottom}, {hx - a, y1, 0.0});
       addBox(compound.get(), {hx + a, y0, bottom}, {x1, y1, 0.0});
       addBox(compound.get(), {hx - a, y0, bottom}, {hx + a, hy - a, 0.0});
       addBox(compound.get(), {hx - a, hy + a, bottom}, {hx + a, y1, 0.0});
       addBox(compound.get(), {hx - a, hy - a, bottom}, {hx + a, hy + a, -depth});
-      const double half_width = a * std::tan(kPi / kWalls);
-      for (int k = 0; k < kWalls; ++k) {
-        const double angle = 2.0 * kPi * k / kWalls;
-        const Eigen::Vector3d center(hx + (radius + 0.5 * wall) * std::cos(angle),
-                                     hy + (radius + 0.5 * wall) * std::sin(angle), -0.5 * depth);
-        addBox(compound.get(), Eigen::Vector3d(-0.5 * wall, -half_width, -0.5 * depth),
-               Eigen::Vector3d(0.5 * wall, half_width, 0.5 * depth), angle, &center);
+      // Sector k spans the angles theta_k +- pi/16 about the hole's axis: inside, a chord of the
+      // regular 16-gon whose inscribed radius is the bore's (below the chamfer) or grows by 1 mm
+      // per mm upwards (the chamfer); outside, the column's square (and its corner when the
+      // sector holds one).
+      constexpr int kSectors = 16;
+      const double half = kPi / kSectors;
+      const Eigen::Vector2d c(hx, hy);
+      const auto ray = [](double phi) { return Eigen::Vector2d(std::cos(phi), std::sin(phi)); };
+      for (int k = 0; k < kSectors; ++k) {
+        const double theta = 2.0 * half * k;
+        std::vector<Eigen::Vector2d> outer;
+        for (double phi : {theta - half, theta + half}) {
+          const Eigen::Vector2d u = ray(phi);
+          outer.push_back(c + a / std::max(std::abs(u.x()), std::abs(u.y())) * u);
+        }
+        for (const Eigen::Vector2d& corner : {Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1),
+                                              Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, -1)}) {
+          const double off_axis =
+              std::remainder(std::atan2(corner.y(), corner.x()) - theta, 2.0 * kPi);
+          if (std::abs(off_axis) < half) outer.push_back(c + a * corner);
+        }
+        const auto chord = [&](double inscribed, double z, std::vector<Eigen::Vector3d>* v) {
+          for (double phi : {theta - half, theta + half}) {
+            const Eigen::Vector2d p = c + inscribed / std::cos(half) * ray(phi);
+            v->emplace_back(p.x(), p.y(), z);
+          }
+        };
+        const auto square = [&](double z, std::vector<Eigen::Vector3d>* v) {
+          for (const Eigen::Vector2d& p : outer) v->emplace_back(p.x(), p.y(), z);
+        };
+        std::vector<Eigen::Vector3d> wall;  // the bore, from the bottom up to the chamfer
+        chord(radius, -depth, &wall);
+        chord(radius, -chamfer, &wall);
+        square(-depth, &wall);
+        square(-chamfer, &wall);
+        addHull(compound.get(), wall);
+        if (chamfer > 0.0) {
+          std::vector<Eigen::Vector3d> bevel;
+          chord(radius, -chamfer, &bevel);
+          chord(radius + chamfer, 0.0, &bevel);
+          square(-chamfer, &bevel);
+          square(0.0, &bevel);
+          addHull(compound.get(), bevel);
+        }
       }
     }
     addStaticObject(std::move(compound), scene.T_W_O);
+  }
+
+  // Model body index of a collider, or -1 (the scene, the universal joint's links).
+  int colliderBody(const btCollisionObject* object) const {
+    const btMultiBodyLinkCollider* collider = btMultiBodyLinkCollider::upcast(object);
+    if (collider == nullptr || collider->m_multiBody != body.get()) return -1;
+    const int i = collider->m_link - off;
+    return i >= 0 && i < kDof ? i : -1;
+  }
+
+  // Adds this substep's contact impulses to contact_sum. The impulse on body A of a manifold
+  // point is n lambda_n + t1 lambda_1 + t2 lambda_2 (n = normal on B, pointing from B to A; the
+  // friction rows' directions t1, t2), at its point on A; B gets the opposite at its point.
+  void accumulateContacts() {
+    std::array<Eigen::Vector3d, kDof> step_impulse;
+    step_impulse.fill(Eigen::Vector3d::Zero());
+    std::array<int, kDof> step_points{};
+    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+      const int body_a = colliderBody(manifold->getBody0());
+      const int body_b = colliderBody(manifold->getBody1());
+      if (body_a < 0 && body_b < 0) continue;
+      for (int c = 0; c < manifold->getNumContacts(); ++c) {
+        const btManifoldPoint& cp = manifold->getContactPoint(c);
+        const Eigen::Vector3d impulse =
+            toEigen(cp.m_normalWorldOnB * cp.m_appliedImpulse +
+                    cp.m_lateralFrictionDir1 * cp.m_appliedImpulseLateral1 +
+                    cp.m_lateralFrictionDir2 * cp.m_appliedImpulseLateral2);
+        const bool touching = cp.m_appliedImpulse > 0.0;
+        for (const auto& [index, sign, point] :
+             {std::tuple{body_a, 1.0, cp.getPositionWorldOnA()},
+              std::tuple{body_b, -1.0, cp.getPositionWorldOnB()}}) {
+          if (index < 0) continue;
+          ContactAccumulator& a = contact_sum[static_cast<std::size_t>(index)];
+          a.impulse += sign * impulse;
+          a.moment += toEigen(point).cross(sign * impulse);
+          a.normal_impulse += cp.m_appliedImpulse;
+          if (touching) ++step_points[static_cast<std::size_t>(index)];
+          step_impulse[static_cast<std::size_t>(index)] += sign * impulse;
+        }
+      }
+    }
+    for (int i = 0; i < kDof; ++i) {
+      ContactAccumulator& a = contact_sum[static_cast<std::size_t>(i)];
+      a.peak_force = std::max(a.peak_force, step_impulse[static_cast<std::size_t>(i)].norm() / h);
+      a.points = std::max(a.points, step_points[static_cast<std::size_t>(i)]);
+    }
   }
 
   int contacts() const {
@@ -646,6 +901,7 @@ struct BulletSimulator::Impl {
       body->addLinkTorque(link, toBt(Eigen::Vector3d((p_W - com_W).cross(external_force_W))));
     }
     world->stepSimulation(h, 0, h);  // maxSubSteps = 0: exactly one internal step of h
+    accumulateContacts();
     readState();
     for (std::size_t k = 0; k < limit_constraints.size(); ++k) {
       btMultiBodyJointLimitConstraint& limit = *limit_constraints[k];  // Bullet: non-const getter
@@ -732,7 +988,10 @@ void BulletSimulator::advance() {
                   : RobotCommand();
   s.base_saturated = false;
   s.limit_active_mask = 0;
+  s.contact_sum.fill(Impl::ContactAccumulator());
   for (int k = 0; k < s.params.substeps; ++k) s.substep();
+  s.contact_last = s.contact_sum;
+  s.contact_period_s = s.params.dt_s;
   ++s.step_count;
   s.checkVelocityLimits();
   if (!s.q.allFinite() || !s.qd.allFinite()) s.healthy = false;
@@ -755,6 +1014,9 @@ void BulletSimulator::reset(const VectorN& q0, const VectorN& qd0) {
   s.elastic_torque.setZero();
   s.qd_prev = s.qd;
   s.limit_active_mask = 0;
+  s.contact_sum.fill(Impl::ContactAccumulator());
+  s.contact_last.fill(Impl::ContactAccumulator());
+  s.contact_period_s = 0.0;
   s.velocity_exceeded_mask = 0;
   s.velocity_exceeded_count = 0;
   s.healthy = q0.allFinite() && qd0.allFinite();
@@ -787,6 +1049,26 @@ const VectorN& BulletSimulator::elasticJointTorque() const { return impl_->elast
 
 void BulletSimulator::addStaticScene(const Scene& scene) { impl_->addScene(scene); }
 int BulletSimulator::contactCount() const { return impl_->contacts(); }
+
+ContactWrench BulletSimulator::contactWrenchOnBody(int body_index,
+                                                   const Eigen::Vector3d& p_body) const {
+  const Impl& s = *impl_;
+  if (body_index < 0 || body_index >= kDof) {
+    throw Error("BulletSimulator::contactWrenchOnBody", "body " + std::to_string(body_index) +
+                                                            " out of range [0, " +
+                                                            std::to_string(kDof - 1) + "]");
+  }
+  const Impl::ContactAccumulator& a = s.contact_last[static_cast<std::size_t>(body_index)];
+  ContactWrench w;
+  w.point_W = trueBodyPose(body_index) * p_body;
+  w.points = a.points;
+  if (s.contact_period_s <= 0.0) return w;
+  w.force_W = a.impulse / s.contact_period_s;
+  w.torque_W = (a.moment - w.point_W.cross(a.impulse)) / s.contact_period_s;
+  w.normal_force_N = a.normal_impulse / s.contact_period_s;
+  w.peak_force_N = a.peak_force;
+  return w;
+}
 
 const VectorN& BulletSimulator::trueQ() const { return impl_->q; }
 const VectorN& BulletSimulator::trueQd() const { return impl_->qd; }

@@ -47,8 +47,32 @@ struct SimParams {
   /// Self-collision between links (their capsules). Filter: a link never collides with its
   /// parent or child (Bullet's disableParentCollision), only with links two or more joints away.
   bool self_collision = false;
-  /// Contact friction coefficient of every collider (Bullet's default 0.5); restitution is 0.
+  /// Coulomb friction coefficient between a link and the scene (Bullet's default collider
+  /// friction, 0.5; Bullet multiplies two colliders' coefficients, so the scene's colliders carry
+  /// 1 and link-link contacts with self-collision get its square); restitution is 0. Two friction
+  /// rows per contact point, solved as a cone (isotropic; without the second row Bullet's
+  /// multibody contacts had friction along one arbitrary tangent only). Measured
+  /// (tests/unit/sim/peg_hole_contact_test.cpp): the peg pushed down by 20 N sticks under 6 N
+  /// sideways (travel < 1e-9 m in 1 s, friction -6.000 N) and slides under 14 N (12 N along the
+  /// diagonal) against 10.0 N of friction.
   double contact_friction = 0.5;
+  /// Link-scene contacts are compliant: per contact point a spring-damper in Bullet's implicit
+  /// soft-contact form (ERP = h k / (h k + d), CFM = 1 / (h k + d)). Rigid contacts share a
+  /// face's load among its points arbitrarily, so a flat peg end stood on one point at a time and
+  /// rocked (+-1 N of lateral force noise, creeping 1 mm/s under 0.6 mu N); with these values the
+  /// flat peg stands on its 6 rim points (6e6 N/m: 1.7 um under 10 N) and holds still, and a
+  /// point's time constant d / k is 1 ms.
+  double contact_stiffness_N_m = 1e6;
+  double contact_damping_N_s_m = 1e3;
+  /// The peg: the capsule on the tool tip's body that ends at the tool tip (models/sam.urdf's
+  /// 25 mm "aluminium cylinder", 0.12 m, read as a capsule with a hemispherical tip). With
+  /// flat_peg it collides as the real peg, a flat-ended cylinder: a btCylinderShape of the
+  /// capsule's radius and full length (edges rounded by 0.5 mm, end faces 0.2 mm recessed) and a
+  /// ring of 6 spheres of 0.5 mm on the tip's rim, flush with the tip (Bullet's GJK gives one
+  /// contact point per convex pair, so a bare cylinder end rests on one wandering point; on a
+  /// face the peg stands on the ring). false: the capsule, whose 12.5 mm round tip centres itself
+  /// in any hole its tip point is over (a chamfer then does nothing).
+  bool flat_peg = true;
 
   /// Base inner velocity loop (BaseMode::kVelocity), like SAM's propeller yaw controller:
   /// tau_b = clip(K_v (rate_ref - qd_b), +-base_torque_limit). Closed loop is first order with
@@ -165,6 +189,19 @@ struct PlatformTiltState {
   double roll_rate = 0.0, pitch_rate = 0.0;  // rad/s
 };
 
+/// The contact wrench that the colliders touching one body (the scene; other links with
+/// self-collision) apply ON that body, averaged over the last control period: the sum over the
+/// body's contact points of the solver's normal and two friction impulses, divided by dt_s.
+/// Sign: the force on the body, e.g. a peg pushed down onto the box top reads force_W.z() > 0.
+struct ContactWrench {
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();   // N, world axes
+  Eigen::Vector3d torque_W = Eigen::Vector3d::Zero();  // N m, world axes, about point_W
+  Eigen::Vector3d point_W = Eigen::Vector3d::Zero();   // the reference point, at the period's end
+  double normal_force_N = 0.0;  // the normal impulses alone / dt_s (>= 0; friction excluded)
+  double peak_force_N = 0.0;    // the largest |force| of one substep within the period (impacts)
+  int points = 0;               // most points pushing (normal impulse > 0) in one substep
+};
+
 /// Adds ModelError's truth friction (Coulomb, viscous) to the arm joints q[1..7] of params
 /// (on top of what params already has, e.g. realisticSimParams()' LWR friction).
 void applyModelErrorFriction(const ModelError& error, SimParams& params);
@@ -189,12 +226,32 @@ class BulletSimulator final : public RobotInterface {
   void advance() override;
 
   /// Adds the scene's floor (a plane at floor_z_m) and the box with its hole as static
-  /// colliders; the link capsules (incl. the peg on the last body) then touch them. The round
-  /// hole is a 16-sided socket of tangent walls (inscribed radius = hole_diameter_m / 2), open at
-  /// the top face, hole_depth_m deep; its axis is the box's z axis. Call once, before stepping.
+  /// colliders; the link capsules (and the peg, SimParams::flat_peg) then touch them. The round
+  /// hole is a 16-sided socket: 16 convex sectors around the bore, a regular 16-gon of inscribed
+  /// radius hole_diameter_m / 2 (the radial clearance is the nominal one towards a flat; towards
+  /// a corner the peg meets the two flats beside it: 1.02 mm for 1 mm in the 27 mm bore), open at
+  /// the top face, hole_depth_m deep, on the box's z axis; with hole_chamfer_m > 0 its top
+  /// chamfer_m is a 45 deg 16-sided funnel widening to radius + chamfer at the top face. Every
+  /// scene piece collides with its exact faces (Bullet's margin, 0.5 mm, lies inside them and only
+  /// rounds edges; the 4 cm default would close a 3 cm hole). Measured: the vertical 25 mm peg in
+  /// the 27 mm bore touches from 1.005 mm off the axis towards a flat and from 1.03 mm towards a
+  /// corner, not at 1.00 / 1.02 mm (tests/unit/sim/peg_hole_contact_test.cpp). Call once, before
+  /// stepping; throws samfov::Error unless 0 <= chamfer < depth and the mouth lies inside the
+  /// box's top face.
+  ///
+  /// Cost of one 1 ms period (4 substeps; bench_sim BM_SimPeriodPegContact, CPU-time medians on
+  /// the shared 2-core machine): 0.02 ms free, 0.03 ms with the peg above the hole, 0.20 ms with
+  /// it pressed on the top face, 0.78 ms pressed on the bottom and the wall of the 27 mm bore
+  /// (the solver's 50 iterations over the contact points' normal and cone-friction rows).
   void addStaticScene(const Scene& scene);
   /// Contact points (penetration <= 0) between any two colliders after the last substep.
   int contactCount() const;
+  /// The contact wrench on body `body` (0..kDof-1; the peg is on the tool tip's body) over the
+  /// last control period, the torque about the body point p_body (body frame; e.g. the tool tip's
+  /// T_body_frame translation). Zero before the first advance() and after reset(). Throws
+  /// samfov::Error for a body index out of range.
+  ContactWrench contactWrenchOnBody(int body,
+                                    const Eigen::Vector3d& p_body = Eigen::Vector3d::Zero()) const;
 
   /// Sets the true state, time 0, zero command, and re-seeds the noise. With the suspension, the
   /// platform starts at rest at the static tilt of q0 and the cables are untwisted at q0[0].

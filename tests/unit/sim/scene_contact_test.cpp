@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "samfov/model/dynamics.hpp"
 #include "samfov/model/inverse_kinematics.hpp"
@@ -53,19 +54,25 @@ struct Descent {
   int max_contacts = 0;
 };
 
-// Moves the joints from q_from to q_to along a smooth ramp (1.5 s) with a computed-torque PD on
-// the truth (omega_n = 10 rad/s), then holds for 1 s.
-Descent descend(const VectorN& q_from, const VectorN& q_to) {
+// Moves the tool tip along the straight line of `path` (IK waypoints, joint-space linear between
+// them) on a smooth ramp (1.5 s) with a computed-torque PD on the truth (omega_n = 10 rad/s),
+// then holds for 1 s. (One joint-space segment bows the tip 9 mm off the hole's axis over 14 cm;
+// the flat peg then lands on the rim.)
+Descent descend(const std::vector<VectorN>& path) {
   const RobotModel& model = simtest::samModel();
   BulletSimulator sim(model, SimParams());
   sim.addStaticScene(scene());
-  sim.reset(q_from);
+  sim.reset(path.front());
   RobotData data;
   Descent out;
+  const int segments = static_cast<int>(path.size()) - 1;
   for (int k = 0; k < 2500; ++k) {
     const double s = std::min(1.0, sim.time() / 1.5);
-    const double blend = s * s * (3.0 - 2.0 * s);
-    const VectorN q_ref = q_from + blend * (q_to - q_from);
+    const double u = s * s * (3.0 - 2.0 * s) * segments;
+    const int i = std::min(segments - 1, static_cast<int>(u));
+    const VectorN q_ref =
+        path[static_cast<std::size_t>(i)] +
+        (u - i) * (path[static_cast<std::size_t>(i + 1)] - path[static_cast<std::size_t>(i)]);
     const RobotState state = sim.read();
     computeAllTerms(model, data, state.q, state.qd);
     RobotCommand command;
@@ -98,16 +105,25 @@ Eigen::Isometry3d verticalToolAt(const Eigen::Vector3d& p_W) {
   return T;
 }
 
-TEST(SimScene, BoxTopStopsThePeg) {
+// IK waypoints every 1 cm on the straight line from the vertical tool at p_from to p_to.
+std::vector<VectorN> straightPath(const Eigen::Vector3d& p_from, const Eigen::Vector3d& p_to) {
   const RobotModel& model = simtest::samModel();
+  const int n = std::max(1, static_cast<int>(std::ceil((p_to - p_from).norm() / 0.01)));
+  std::vector<VectorN> path{solveIk(model, startPose(), verticalToolAt(p_from))};
+  for (int i = 1; i <= n; ++i) {
+    path.push_back(solveIk(model, path.back(), verticalToolAt(p_from + (p_to - p_from) * i / n)));
+  }
+  return path;
+}
+
+TEST(SimScene, BoxTopStopsThePeg) {
   const Eigen::Vector3d top = scene().T_W_O.translation();
   // Beside the hole, 10 cm along the box's -x axis (towards the arm): aim 4 cm into the box.
   const Eigen::Vector3d p = scene().T_W_H().translation() - scene().T_W_O.linear().col(0) * 0.1;
-  const VectorN q_above =
-      solveIk(model, startPose(), verticalToolAt(p + Eigen::Vector3d(0, 0, 0.05)));
-  const VectorN q_inside = solveIk(model, q_above, verticalToolAt(p - Eigen::Vector3d(0, 0, 0.04)));
-  ASSERT_NEAR(toolPoseAt(q_inside).translation().z(), top.z() - 0.04, 1e-6);
-  const Descent d = descend(q_above, q_inside);
+  const std::vector<VectorN> path =
+      straightPath(p + Eigen::Vector3d(0, 0, 0.05), p - Eigen::Vector3d(0, 0, 0.04));
+  ASSERT_NEAR(toolPoseAt(path.back()).translation().z(), top.z() - 0.04, 1e-6);
+  const Descent d = descend(path);
   std::cout << "[sim] peg on the box top: min tip z - top = " << (d.min_tip_z - top.z()) * 1e3
             << " mm, contacts " << d.max_contacts << "\n";
   EXPECT_GT(d.max_contacts, 0);
@@ -115,26 +131,18 @@ TEST(SimScene, BoxTopStopsThePeg) {
 }
 
 TEST(SimScene, HoleAdmitsThePeg) {
-  const RobotModel& model = simtest::samModel();
   const Eigen::Vector3d mouth = scene().T_W_H().translation();
-  const VectorN q_above =
-      solveIk(model, startPose(), verticalToolAt(mouth + Eigen::Vector3d(0, 0, 0.05)));
-  const VectorN q_inserted =
-      solveIk(model, q_above, verticalToolAt(mouth - Eigen::Vector3d(0, 0, 0.04)));
-  const Descent d = descend(q_above, q_inserted);
+  const Descent d = descend(
+      straightPath(mouth + Eigen::Vector3d(0, 0, 0.05), mouth - Eigen::Vector3d(0, 0, 0.04)));
   std::cout << "[sim] peg into the hole: final tip z - mouth = "
             << (d.final_tip_z - mouth.z()) * 1e3 << " mm (target -40 mm)\n";
   EXPECT_NEAR(d.final_tip_z, mouth.z() - 0.04, 0.003);
 }
 
 TEST(SimScene, PegStopsAtTheHoleBottom) {
-  const RobotModel& model = simtest::samModel();
   const Eigen::Vector3d mouth = scene().T_W_H().translation();
-  const VectorN q_above =
-      solveIk(model, startPose(), verticalToolAt(mouth + Eigen::Vector3d(0, 0, 0.05)));
-  const VectorN q_deep =
-      solveIk(model, q_above, verticalToolAt(mouth - Eigen::Vector3d(0, 0, 0.09)));
-  const Descent d = descend(q_above, q_deep);
+  const Descent d = descend(
+      straightPath(mouth + Eigen::Vector3d(0, 0, 0.05), mouth - Eigen::Vector3d(0, 0, 0.09)));
   std::cout << "[sim] peg at the hole bottom: min tip z - mouth = "
             << (d.min_tip_z - mouth.z()) * 1e3 << " mm (bottom at " << -scene().hole_depth_m * 1e3
             << " mm)\n";
