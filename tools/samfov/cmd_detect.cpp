@@ -113,10 +113,27 @@ nlohmann::ordered_json processImage(const std::string& path, AprilTagDetector& d
     b["rejected_tags"] = box.rejected_tags;
     b["occluded_tags"] = box.occluded_tags;
     out["box"] = b;
-    const HoleDetection hole = detectHole(*camera, *scene, image.view(), &box);
+    // With the camera's pose the hole axis is expected along the world's up (the top face is
+    // horizontal): that resolves the direct method's two-fold axis and checks its tilt.
+    std::optional<Eigen::Vector3d> up_C;
+    if (T_W_C) up_C = T_W_C->linear().transpose() * Eigen::Vector3d::UnitZ();
+    const HoleDetection hole =
+        detectHole(*camera, *scene, image.view(), &box, up_C ? &*up_C : nullptr);
     nlohmann::ordered_json h;
     h["found"] = hole.found;
+    h["status"] = toString(hole.status);
     h["method"] = toString(hole.method);
+    if (!hole.reason.empty()) h["reason"] = hole.reason;
+    if (hole.rim_seen_fraction >= 0.0) {
+      h["predicted"] = ellipseJson(hole.predicted);
+      h["rim_seen_fraction"] = hole.rim_seen_fraction;
+      h["center_tolerance_px"] = hole.center_tolerance_px;
+    }
+    if (hole.status == HoleStatus::kRejectedInconsistent) {
+      h["rejected_ellipse"] = ellipseJson(hole.ellipse);
+      h["rejected_range_m"] = hole.range_m;
+      h["rejected_edge_rms_px"] = hole.edge_rms_px;
+    }
     if (hole.found) {
       h["center"] = vectorJson(hole.center_C);
       h["axis"] = vectorJson(hole.axis_C);

@@ -168,6 +168,8 @@ BoxPose estimateBoxPose(const CameraModel& cam, const Scene& scene,
                         const std::vector<TagDetection>& detections,
                         const BoxPoseOptions& options) {
   BoxPose out;
+  out.detected_quads.reserve(detections.size());
+  for (const TagDetection& d : detections) out.detected_quads.push_back(d.corners);
   std::vector<Correspondence> points;
   std::vector<const TagDetection*> scene_detections;
   for (const TagDetection& d : detections) {

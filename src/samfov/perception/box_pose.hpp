@@ -5,6 +5,7 @@
 /// 6x6 covariance and the reprojection RMS. Tags the pose predicts in view but that were not
 /// detected are reported as occluded, so a partly hidden box is flagged rather than trusted.
 
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
@@ -39,6 +40,9 @@ struct BoxPose {
   std::vector<int> used_tags;      // ids whose corners entered the fit
   std::vector<int> rejected_tags;  // detected scene tags dropped as outliers
   std::vector<int> occluded_tags;  // scene tags that face the camera inside the image, not detected
+  /// Corners of every detection given (scene tag or not, used or not): image regions that are
+  /// tags, where the hole detector's direct search may not report a hole.
+  std::vector<std::array<Eigen::Vector2d, 4>> detected_quads;
   /// Covariance of the pose error [rotation (rad, in C); translation (m)], from Ceres at the
   /// optimum, scaled by the residual variance. Zero if not computed.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();

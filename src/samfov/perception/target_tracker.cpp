@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
+
 #include "samfov/core/rotation.hpp"
 #include "samfov/perception/camera_mount.hpp"
 
@@ -32,6 +34,8 @@ const char* toString(FrameResult result) {
       return "no_measurement";
     case FrameResult::kNoJointState:
       return "no_joint_state";
+    case FrameResult::kRejectedInconsistent:
+      return "rejected_inconsistent";
   }
   return "unknown";
 }
@@ -40,6 +44,32 @@ TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> c
                              const TargetTrackerOptions& options)
     : model_(model), cameras_(std::move(cameras)), options_(options) {
   for (const CameraModel& cam : cameras_) cameraMountFrame(model_, cam);  // throws if unknown
+}
+
+TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras,
+                             const Scene& scene, TargetTrackerOptions options)
+    : TargetTracker(model, std::move(cameras), [&] {
+        if (!options.T_O_H) options.T_O_H = scene.T_O_H();
+        return options;
+      }()) {}
+
+bool TargetTracker::holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, bool check_axis,
+                                      std::int64_t t_ns) const {
+  if (!options_.T_O_H) return true;
+  const TargetEstimate box_now = at(box_, t_ns);
+  if (box_now.status != TargetStatus::kTracking) return true;
+  const Eigen::Isometry3d T_W_H_box = box_now.T_W * *options_.T_O_H;
+  const double sigma = std::sqrt(
+      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(box_now.position_covariance)
+                        .eigenvalues()
+                        .maxCoeff()));
+  const double gate = options_.hole_box_gate_m + 3.0 * sigma;
+  if (!((T_W_H.translation() - T_W_H_box.translation()).norm() <= gate)) return false;
+  if (check_axis) {
+    const Eigen::Vector3d a = T_W_H.linear().col(2), b = T_W_H_box.linear().col(2);
+    if (!(std::atan2(a.cross(b).norm(), a.dot(b)) <= options_.orientation_gate_rad)) return false;
+  }
+  return true;
 }
 
 void TargetTracker::addJointState(std::int64_t t_ns, const VectorN& q) {
@@ -96,7 +126,9 @@ FrameResult TargetTracker::fuse(TargetEstimate& target, const Eigen::Isometry3d&
       if (target.consecutive_outliers < options_.reinit_after_outliers)
         return FrameResult::kRejectedOutlier;
       // The target itself moved: restart from this measurement.
+      const int rejected_inconsistent = target.rejected_inconsistent;
       target = TargetEstimate{};
+      target.rejected_inconsistent = rejected_inconsistent;
       target.T_W = T_W_measured;
       target.position_covariance = R_W;
       target.status = TargetStatus::kTracking;
@@ -108,9 +140,11 @@ FrameResult TargetTracker::fuse(TargetEstimate& target, const Eigen::Isometry3d&
   target.consecutive_outliers = 0;
   if (fresh) {
     const int accepted = target.accepted, rejected = target.rejected;
+    const int rejected_inconsistent = target.rejected_inconsistent;
     target = TargetEstimate{};
     target.accepted = accepted;
     target.rejected = rejected;
+    target.rejected_inconsistent = rejected_inconsistent;
     target.T_W = T_W_measured;
     target.position_covariance = R_W;
   } else {
@@ -160,6 +194,11 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
     R += Eigen::Matrix3d::Identity() * floor2;
     box_result = fuse(box_, T_W_O, R, frame.exposure_ns, MeasuredOrientation::kFull);
   }
+  // A hole track that disagrees with the tracked box is dropped (the box is the better evidence).
+  if (hole_.status == TargetStatus::kTracking &&
+      !holeAgreesWithBox(hole_.T_W, false, frame.exposure_ns)) {
+    hole_.status = TargetStatus::kLost;
+  }
   FrameResult hole_result = FrameResult::kNoMeasurement;
   if (frame.hole.found) {
     Eigen::Isometry3d T_C_H = Eigen::Isometry3d::Identity();
@@ -179,7 +218,13 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
     // An ambiguous axis (direct method, two-fold) is neither gated on nor fused.
     const MeasuredOrientation axis =
         frame.hole.axis_ambiguous ? MeasuredOrientation::kNone : MeasuredOrientation::kAxis;
-    hole_result = fuse(hole_, T_W_C * T_C_H, R, frame.exposure_ns, axis);
+    const Eigen::Isometry3d T_W_H = T_W_C * T_C_H;
+    if (!holeAgreesWithBox(T_W_H, axis == MeasuredOrientation::kAxis, frame.exposure_ns)) {
+      ++hole_.rejected_inconsistent;
+      hole_result = FrameResult::kRejectedInconsistent;
+    } else {
+      hole_result = fuse(hole_, T_W_H, R, frame.exposure_ns, axis);
+    }
   }
   return {box_result, hole_result};
 }
@@ -187,6 +232,10 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
 TargetEstimate TargetTracker::at(const TargetEstimate& target, std::int64_t now_ns) const {
   TargetEstimate out = target;
   if (target.status == TargetStatus::kUnknown) return out;
+  if (target.status == TargetStatus::kLost) {  // dropped (inconsistent with the box)
+    out.confidence = 0.0;
+    return out;
+  }
   const double age = 1e-9 * static_cast<double>(now_ns - target.last_update_ns);
   if (age > options_.lost_timeout_s) {
     out.status = TargetStatus::kLost;

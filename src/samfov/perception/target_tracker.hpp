@@ -8,9 +8,18 @@
 /// Kalman filter (random-walk position; the box orientation, and the hole axis, blended with the
 /// same gain and gated with orientation_gate_rad). Each target has a confidence, and is lost
 /// after a timeout without an accepted measurement.
+///
+/// The hole is gated against the box: while the box is tracked and the hole's place in the box
+/// is known (TargetTrackerOptions::T_O_H, set by the constructor that takes the Scene), a hole
+/// measurement farther than hole_box_gate_m (plus 3 sigma of the box position) from
+/// T_W_O * T_O_H, or whose axis is off the box's by more than orientation_gate_rad, is
+/// inconsistent: it is neither fused nor allowed to (re)initialise the hole track, and is counted
+/// in TargetEstimate::rejected_inconsistent. A hole track that itself disagrees with the tracked
+/// box (e.g. started before the box was seen) is dropped (kLost).
 
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,6 +28,7 @@
 #include "samfov/core/types.hpp"
 #include "samfov/model/robot_data.hpp"
 #include "samfov/model/robot_model.hpp"
+#include "samfov/model/scene.hpp"
 #include "samfov/perception/box_pose.hpp"
 #include "samfov/perception/camera_model.hpp"
 #include "samfov/perception/hole_detector.hpp"
@@ -36,6 +46,11 @@ struct TargetTrackerOptions {
   double confidence_time_constant_s = 0.5;
   double max_joint_gap_s = 0.05;  // joint samples around the exposure must be this close
   std::size_t joint_buffer_size = 4000;
+  /// The hole frame in the box frame (Scene::T_O_H()); unset: the hole is not gated on the box.
+  std::optional<Eigen::Isometry3d> T_O_H;
+  /// Hole vs T_W_O * T_O_H, plus 3 sigma of the box position: the default keeps every fused
+  /// hole within 1 cm of where the tracked box puts it.
+  double hole_box_gate_m = 0.008;
 };
 
 enum class TargetStatus { kUnknown, kTracking, kLost };
@@ -45,8 +60,9 @@ enum class FrameResult {
   kAccepted,
   kRejectedOutlier,
   kReinitialised,
-  kNoMeasurement,  // nothing usable in the frame
-  kNoJointState,   // the exposure time is outside the joint buffer (or a gap in it)
+  kNoMeasurement,         // nothing usable in the frame
+  kNoJointState,          // the exposure time is outside the joint buffer (or a gap in it)
+  kRejectedInconsistent,  // hole only: disagrees with the tracked box (never fused or (re)init)
 };
 const char* toString(FrameResult result);
 
@@ -59,6 +75,7 @@ struct TargetEstimate {
   int accepted = 0;
   int rejected = 0;
   int consecutive_outliers = 0;
+  int rejected_inconsistent = 0;  // hole: measurements inconsistent with the tracked box
 };
 
 /// One processed camera frame.
@@ -74,6 +91,9 @@ class TargetTracker {
   /// `cameras[i].mount_frame` ("platform" | "lwr_flange") picks the robot frame they ride on.
   TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras,
                 const TargetTrackerOptions& options = {});
+  /// The same, with the hole gated on the box: options.T_O_H = scene.T_O_H() unless already set.
+  TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras, const Scene& scene,
+                TargetTrackerOptions options = {});
 
   /// Buffers a joint state; timestamps must increase.
   void addJointState(std::int64_t t_ns, const VectorN& q);
@@ -97,6 +117,9 @@ class TargetTracker {
   FrameResult fuse(TargetEstimate& target, const Eigen::Isometry3d& T_W_measured,
                    const Eigen::Matrix3d& R_W, std::int64_t t_ns, MeasuredOrientation orientation);
   TargetEstimate at(const TargetEstimate& target, std::int64_t now_ns) const;
+  /// Whether a hole pose in W agrees with the box tracked at t (true if the box is not tracked
+  /// or T_O_H is unknown). `check_axis`: also compare the axis.
+  bool holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, bool check_axis, std::int64_t t_ns) const;
 
   const RobotModel& model_;
   RobotData data_;

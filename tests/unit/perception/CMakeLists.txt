@@ -9,7 +9,7 @@ samfov_add_test(test_perception_apriltag
   SOURCES test_apriltag_real_data.cpp test_apriltag_synthetic.cpp test_bad_input.cpp
   DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag)
 samfov_add_test(test_perception_box
-  SOURCES test_box_pose.cpp
+  SOURCES test_box_pose.cpp test_hole_consistency.cpp
   DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag
   TIMEOUT 300)
 samfov_add_test(test_perception_tracking

@@ -160,6 +160,7 @@ TEST(BoxPose, OcclusionIsReportedNotAWrongPose) {
     const Eigen::Vector3d up_C = T_C_O.linear().col(2);
     const HoleDetection hole = detectHole(cam, sc, image.view(), &box, &up_C);
     ASSERT_TRUE(hole.found);
+    EXPECT_EQ(hole.status, HoleStatus::kFound);
     EXPECT_EQ(hole.method, HoleMethod::kDirect);
     const double err = (hole.center_C - T_C_H.translation()).norm();
     const double axis_err =
@@ -170,18 +171,17 @@ TEST(BoxPose, OcclusionIsReportedNotAWrongPose) {
         "[occlusion] all tags hidden: hole found directly, centre error %.2f mm, axis %.2f deg\n",
         1e3 * err, axis_err * 180 / M_PI);
   }
-  // Hole hidden, tags visible: pose ok, hole reported not found (not a wrong ellipse).
+  // Hole hidden, tags visible: pose ok, hole reported occluded (not a wrong ellipse, and no
+  // direct find elsewhere: with a box pose only its prediction counts).
   {
     const GrayImage image = test::renderBoxTop(
         cam, sc, T_C_O, {occluderOver(cam, T_C_O, -0.04, 0.04, -0.04, 0.04)}, 2.0);
     const BoxPose box = estimateBoxPose(cam, sc, detector.detect(image.view()));
     ASSERT_TRUE(box.ok());
     const HoleDetection hole = detectHole(cam, sc, image.view(), &box);
-    EXPECT_FALSE(hole.found && hole.method == HoleMethod::kPredictedRoi);
-    if (hole.found) {
-      // A direct find elsewhere may not claim the hidden hole's place.
-      EXPECT_GT((hole.center_C - T_C_H.translation()).norm(), 0.0);
-    }
+    EXPECT_FALSE(hole.found);
+    EXPECT_EQ(hole.status, HoleStatus::kOccluded) << hole.reason;
+    EXPECT_EQ(hole.method, HoleMethod::kPredictedRoi);
   }
 }
 

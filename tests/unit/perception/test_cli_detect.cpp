@@ -125,6 +125,67 @@ TEST(CliDetect, SceneGivesBoxPoseAndHole) {
   EXPECT_LT((c - (T_C_O * scene.T_O_H()).translation()).norm(), 0.003);
   EXPECT_TRUE(j["hole"].contains("center_W"));
   EXPECT_TRUE(j["hole"].contains("ellipse"));
+  EXPECT_EQ(j["hole"]["status"], "found");
+  EXPECT_FALSE(j["hole"].contains("reason"));
+  EXPECT_GT(j["hole"]["rim_seen_fraction"].get<double>(), 0.9);
+  EXPECT_GT(j["hole"]["center_tolerance_px"].get<double>(), 0.0);
+}
+
+// The hole hidden (an arm's grey over it), the tags seen: "occluded" with the reason, no hole.
+TEST(CliDetect, HiddenHoleIsReportedOccluded) {
+  using namespace samfov;
+  const CameraModel cam =
+      loadCameraCalibration(std::string(SAMFOV_SOURCE_DIR) + "/calib/cam0.yaml");
+  const Scene scene = loadScene(defaultScenePath());
+  const Eigen::Isometry3d T_C_O = test::cameraLookingAtBox(1.2, 55 * M_PI / 180, 200 * M_PI / 180);
+  test::ImageOccluder arm;
+  for (const Eigen::Vector2d& p : {Eigen::Vector2d(-0.04, -0.04), Eigen::Vector2d(0.04, -0.04),
+                                   Eigen::Vector2d(0.04, 0.04), Eigen::Vector2d(-0.04, 0.04)}) {
+    Eigen::Vector2d uv;
+    project(cam, T_C_O * Eigen::Vector3d(p.x(), p.y(), 0.0), &uv);
+    arm.polygon.push_back(uv);
+  }
+  const std::string png = std::string(SAMFOV_BINARY_DIR) + "/tests/perception_cli_hidden_hole.png";
+  saveGrayImagePng(png, test::renderBoxTop(cam, scene, T_C_O, {arm}, 2.0, 4));
+  const CliRun r = run(png + " --camera " + std::string(SAMFOV_SOURCE_DIR) +
+                       "/calib/cam0.yaml --scene " + defaultScenePath() + " --json");
+  EXPECT_EQ(r.exit_code, 0);
+  ASSERT_EQ(r.lines.size(), 1u);
+  const auto& h = r.lines[0]["hole"];
+  EXPECT_EQ(r.lines[0]["box"]["status"], "ok");
+  EXPECT_EQ(h["found"], false);
+  EXPECT_EQ(h["status"], "occluded");
+  EXPECT_EQ(h["method"], "predicted_roi");
+  ASSERT_TRUE(h.contains("reason"));
+  EXPECT_NE(h["reason"].get<std::string>().find("not seen"), std::string::npos) << h.dump();
+  EXPECT_LT(h["rim_seen_fraction"].get<double>(), 0.5);
+  EXPECT_FALSE(h.contains("center"));
+}
+
+// Real photos nobody here made (NASA Swarmathon, tag36h11 id 0 on rovers): a tag 0 gives the
+// scene's box a pose, but there is no box, and no hole must be reported. Before the consistency
+// rules the direct search reported one on every photo (blobs at 0.7-1.7 m).
+TEST(CliDetect, NoHoleOnPhotosWithoutTheBox) {
+  using namespace samfov;
+  const std::string calib =
+      std::string(SAMFOV_BINARY_DIR) + "/tests/perception_cli_swarmathon.yaml";
+  std::ofstream(calib) << "%YAML:1.0\n---\nimage_width: 799\nimage_height: 533\n"
+                          "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                          "   data: [ 700., 0., 399., 0., 700., 266., 0., 0., 1. ]\n"
+                          "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n"
+                          "   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n";
+  const std::string dir = kData + "apriltag-swarmathon/";
+  const CliRun r =
+      run(dir + "33369213973_9d9bb4cc96_c.jpg " + dir + "34085369442_304b6bafd9_c.jpg " + dir +
+          "34139872896_defdb2f8d9_c.jpg --camera " + calib + " --scene " + defaultScenePath() +
+          " --json");
+  EXPECT_EQ(r.exit_code, 0);
+  ASSERT_EQ(r.lines.size(), 3u);
+  for (const auto& j : r.lines) {
+    EXPECT_EQ(j["hole"]["found"], false) << j["image"] << " " << j["hole"].dump();
+    EXPECT_NE(j["hole"]["status"], "found");
+    EXPECT_TRUE(j["hole"].contains("reason"));
+  }
 }
 
 }  // namespace

@@ -132,13 +132,16 @@ TEST(RenderedScenes, ArmOcclusionIsReportedNotAWrongPose) {
         }
       }
       const HoleDetection hole = detectHole(cam, scene, viewOf(image), &box);
-      if (hole.found && hole.method == HoleMethod::kPredictedRoi) {
+      // With a box pose the hole is found at its place or not at all (never by the direct search).
+      EXPECT_EQ(hole.method, HoleMethod::kPredictedRoi) << "yaw " << yaw_deg;
+      if (hole.found) {
         EXPECT_LT((hole.center_C - image.T_C_H.translation()).norm(), 0.003) << "yaw " << yaw_deg;
       }
       std::printf(
-          "[render occlusion] yaw %4.0f: box ok from %zu tags (%.2f mm), occluded %zu, hole %s\n",
+          "[render occlusion] yaw %4.0f: box ok from %zu tags (%.2f mm), occluded %zu, hole %s "
+          "(%s) %s\n",
           yaw_deg, box.used_tags.size(), 1e3 * t_err, box.occluded_tags.size(),
-          hole.found ? toString(hole.method) : "not found");
+          toString(hole.status), toString(hole.method), hole.reason.c_str());
     } else {
       std::printf("[render occlusion] yaw %4.0f: box %s (%zu detections)\n", yaw_deg,
                   toString(box.status), detections.size());

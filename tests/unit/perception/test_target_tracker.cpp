@@ -220,6 +220,103 @@ TEST(TargetTracker, FollowsARotatingHoleAxisAndRejectsAnOutlierAxis) {
   EXPECT_LT((tracker.hole(now).T_W.linear() - hole.T_W.linear()).norm(), 1e-12);
 }
 
+/// A frame of the fixture whose hole measurement is displaced by `offset_W` (world frame).
+CameraFrame displacedHole(Fixture& fx, int index, double t, std::mt19937& rng,
+                          const Eigen::Vector3d& offset_W) {
+  CameraFrame f = fx.frame(index, t, rng);
+  f.hole.center_C += fx.cameraPose(index, t).linear().transpose() * offset_W;
+  return f;
+}
+
+TEST(TargetTracker, HoleInconsistentWithTheTrackedBoxNeverStartsTheTrack) {
+  Fixture fx;
+  TargetTracker tracker(fx.model, {fx.cam0, fx.cam1}, fx.scene);
+  std::mt19937 rng(6);
+  for (double t = 0.0; t <= 2.0 + 1e-9; t += 0.002)
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+  // The first frame starts the box; its hole, 5 cm off the box's hole, is not the hole.
+  const Eigen::Vector3d off(0.05, 0.0, 0.0);
+  auto r = tracker.addFrame(displacedHole(fx, 0, 0.1, rng, off));
+  EXPECT_EQ(r.first, FrameResult::kAccepted);
+  EXPECT_EQ(r.second, FrameResult::kRejectedInconsistent);
+  EXPECT_STREQ(toString(r.second), "rejected_inconsistent");
+  EXPECT_EQ(tracker.hole(static_cast<std::int64_t>(0.1e9)).status, TargetStatus::kUnknown);
+  EXPECT_EQ(tracker.hole(static_cast<std::int64_t>(0.1e9)).rejected_inconsistent, 1);
+  // Just inside the gate (8 mm plus 3 sigma of the box) is consistent: it starts the track.
+  r = tracker.addFrame(displacedHole(fx, 1, 0.12, rng, Eigen::Vector3d(0.0, 0.006, 0.0)));
+  EXPECT_EQ(r.second, FrameResult::kAccepted);
+  for (int i = 0; i < 10; ++i) tracker.addFrame(fx.frame(i % 2, 0.14 + 0.02 * i, rng));
+  const TargetEstimate tracked = tracker.hole(static_cast<std::int64_t>(0.32e9));
+  ASSERT_EQ(tracked.status, TargetStatus::kTracking);
+  // More consecutive inconsistent measurements than reinit_after_outliers: never re-initialised.
+  for (int i = 0; i < 8; ++i) {
+    r = tracker.addFrame(displacedHole(fx, i % 2, 0.34 + 0.02 * i, rng, off));
+    EXPECT_EQ(r.second, FrameResult::kRejectedInconsistent) << i;
+  }
+  const TargetEstimate after = tracker.hole(static_cast<std::int64_t>(0.5e9));
+  EXPECT_EQ(after.status, TargetStatus::kTracking);
+  EXPECT_LT((after.T_W.translation() - tracked.T_W.translation()).norm(), 1e-12);
+  EXPECT_LT((after.T_W.translation() - fx.scene.T_W_H().translation()).norm(), 0.004);
+  EXPECT_EQ(after.rejected_inconsistent, 9);
+  EXPECT_EQ(after.rejected, tracked.rejected);  // not counted as ordinary outliers
+  // The right place with an axis 30 deg off the box's: inconsistent too.
+  CameraFrame tilted = fx.frame(0, 0.52, rng);
+  tilted.hole.axis_C =
+      Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()) * tilted.hole.axis_C;
+  EXPECT_EQ(tracker.addFrame(tilted).second, FrameResult::kRejectedInconsistent);
+  // ... unless the axis is ambiguous (then only the position is compared).
+  tilted.hole.axis_ambiguous = true;
+  tilted.exposure_ns += 20'000'000;
+  EXPECT_EQ(tracker.addFrame(tilted).second, FrameResult::kAccepted);
+}
+
+TEST(TargetTracker, AHoleTrackThatDisagreesWithTheBoxIsDropped) {
+  Fixture fx;
+  TargetTracker tracker(fx.model, {fx.cam0, fx.cam1}, fx.scene);
+  std::mt19937 rng(7);
+  for (double t = 0.0; t <= 2.0 + 1e-9; t += 0.002)
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+  // No box yet: a wrong hole cannot be checked and starts the hole track.
+  const Eigen::Vector3d off(0.0, 0.05, 0.0);
+  for (int i = 0; i < 3; ++i) {
+    CameraFrame f = displacedHole(fx, 0, 0.1 + 0.02 * i, rng, off);
+    f.box.status = BoxPoseStatus::kNoTags;
+    EXPECT_EQ(tracker.addFrame(f).second, FrameResult::kAccepted);
+  }
+  EXPECT_EQ(tracker.hole(static_cast<std::int64_t>(0.14e9)).status, TargetStatus::kTracking);
+  // The box is seen (no hole in that frame): the hole track is dropped.
+  CameraFrame box_only = fx.frame(1, 0.16, rng);
+  box_only.hole = HoleDetection{};
+  tracker.addFrame(box_only);
+  const TargetEstimate dropped = tracker.hole(static_cast<std::int64_t>(0.16e9));
+  EXPECT_EQ(dropped.status, TargetStatus::kLost);
+  EXPECT_EQ(dropped.confidence, 0.0);
+  // The next consistent hole starts a new track at the box's hole.
+  EXPECT_EQ(tracker.addFrame(fx.frame(0, 0.18, rng)).second, FrameResult::kAccepted);
+  const TargetEstimate restarted = tracker.hole(static_cast<std::int64_t>(0.18e9));
+  EXPECT_EQ(restarted.status, TargetStatus::kTracking);
+  EXPECT_LT((restarted.T_W.translation() - fx.scene.T_W_H().translation()).norm(), 0.004);
+}
+
+TEST(TargetTracker, WithoutTheHolePlaceTheHoleIsNotGatedOnTheBox) {
+  Fixture fx;
+  TargetTracker tracker(fx.model, {fx.cam0, fx.cam1});  // as before: no T_O_H
+  std::mt19937 rng(8);
+  for (double t = 0.0; t <= 1.0 + 1e-9; t += 0.002)
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+  EXPECT_EQ(tracker.addFrame(displacedHole(fx, 0, 0.1, rng, Eigen::Vector3d(0.05, 0, 0))).second,
+            FrameResult::kAccepted);
+  // The constructor with the scene sets T_O_H; an explicit one in the options is kept.
+  TargetTrackerOptions options;
+  options.T_O_H = Eigen::Isometry3d(Eigen::Translation3d(0.05, 0.0, 0.0));
+  TargetTracker shifted(fx.model, {fx.cam0, fx.cam1}, fx.scene, options);
+  for (double t = 0.0; t <= 1.0 + 1e-9; t += 0.002)
+    shifted.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+  EXPECT_EQ(shifted.addFrame(fx.frame(0, 0.1, rng)).second, FrameResult::kRejectedInconsistent);
+  EXPECT_EQ(shifted.addFrame(displacedHole(fx, 0, 0.12, rng, Eigen::Vector3d(0.05, 0, 0))).second,
+            FrameResult::kAccepted);
+}
+
 TEST(TargetTracker, CameraMountFrameIsCheckedAtConstruction) {
   Fixture fx;
   CameraModel unmounted = fx.cam0;
