@@ -492,6 +492,11 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     in.fov_planned = !planner || (plans_at_adjust >= 0 && planner->plans() > plans_at_adjust);
     const MissionState before = task.state();
     task.update(in, references);
+    // Leaving search: stop the sweep where it is (without the FoV optimizer the yaw is then
+    // held; with it, the planner takes over).
+    if (before == MissionState::kSearch && task.state() != MissionState::kSearch) {
+      yaw_gen.setTarget(yaw_gen.current().position, state.q);
+    }
     if (before != MissionState::kInsert && task.state() == MissionState::kInsert &&
         !insert_errors_taken) {
       insert_errors_taken = true;
