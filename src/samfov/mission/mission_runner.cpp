@@ -194,7 +194,8 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     rig.detector->detector().setLensUndistortion(lensUndistortionOf(rig.belief));
   }
   SceneRenderer renderer(truth, scene);
-  TargetTracker tracker(belief_model, {rigs[0].belief, rigs[1].belief});
+  // With the scene, the tracker gates the hole on the box (never a hole inconsistent with it).
+  TargetTracker tracker(belief_model, {rigs[0].belief, rigs[1].belief}, scene);
 
   // The FoV optimizer on cam0's belief; without it the yaw is held.
   const std::string fov_config_path =
