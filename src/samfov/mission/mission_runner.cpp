@@ -1,5 +1,6 @@
 #include "samfov/mission/mission_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -19,6 +20,7 @@
 #include "samfov/mission/closed_loop_runner.hpp"
 #include "samfov/mission/loop_setup.hpp"
 #include "samfov/mission/mission_video.hpp"
+#include "samfov/mission/run_log.hpp"
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
@@ -126,20 +128,15 @@ class CsvLog {
 };
 
 std::vector<std::string> logColumns() {
-  std::vector<std::string> c{"t [s]"};
-  for (int i = 0; i < kDof; ++i) c.push_back("q" + std::to_string(i) + " [rad]");
-  for (int i = 0; i < kDof; ++i) c.push_back("qd" + std::to_string(i) + " [rad/s]");
-  for (int i = 0; i < kDof; ++i) c.push_back("tau" + std::to_string(i) + " [Nm]");
-  for (const char* a : {"x", "y", "z"}) c.push_back(std::string("ee_") + a + " [m]");
-  for (const char* a : {"qw", "qx", "qy", "qz"}) c.push_back(std::string("ee_") + a + " [-]");
-  for (const char* a : {"x", "y", "z"}) c.push_back(std::string("ee_des_") + a + " [m]");
-  for (const char* a : {"qw", "qx", "qy", "qz"}) c.push_back(std::string("ee_des_") + a + " [-]");
+  // t .. yaw_target: the columns (and units) of `samfov sim`'s log.csv, shared on purpose.
+  std::vector<std::string> c = RunLogWriter::columns();
+  c.resize(
+      static_cast<std::size_t>(std::find(c.begin(), c.end(), "yaw_target [rad]") - c.begin() + 1));
   for (const char* s :
-       {"yaw_des [rad]", "yaw_target [rad]", "contact_force [N]", "contact_force_z [N]",
-        "axial_force_est [N]", "depth_true [m]", "depth_believed [m]", "box_tracked [0/1]",
-        "hole_tracked [0/1]", "box_error [m]", "hole_error [m]", "cam0_tags [n]", "cam0_hole [0/1]",
-        "cam1_hole [0/1]", "fov_score [-]", "fov_visible [n]", "platform_roll [rad]",
-        "platform_pitch [rad]", "state_index [-]"}) {
+       {"contact_force [N]", "contact_force_z [N]", "axial_force_est [N]", "depth_true [m]",
+        "depth_believed [m]", "box_tracked [0/1]", "hole_tracked [0/1]", "box_error [m]",
+        "hole_error [m]", "cam0_tags [n]", "cam0_hole [0/1]", "cam1_hole [0/1]", "fov_score [-]",
+        "fov_visible [n]", "platform_roll [rad]", "platform_pitch [rad]", "state_index [-]"}) {
     c.push_back(s);
   }
   c.push_back("state");
