@@ -48,9 +48,9 @@ function(samfov_warnings target)
   endif()
 endfunction()
 
-# Layers, bottom up (DESIGN.md): a module uses only modules listed before it. `render` (the
-# offscreen GL renderer) is split out of `sim` so that perception and calibration tests can render
-# without Bullet, and the simulator without EGL.
+# Layers, bottom up (docs/architecture.md, Modules): a module uses only modules listed before it.
+# `render` (the offscreen GL renderer) is split out of `sim` so that perception and calibration
+# tests can render without Bullet, and the simulator without EGL.
 set(SAMFOV_MODULES core model control perception render calibration fov sim mission)
 foreach(module ${SAMFOV_MODULES})
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/samfov/${module}/CMakeLists.txt)

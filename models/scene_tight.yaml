@@ -6,9 +6,9 @@
 #
 # The workspace of the default SAM scene. Lengths in metres, angles in degrees.
 #
-# Frames (DESIGN.md): W world (z up, floor at z = floor.z_m); O box, at the centre of the box's
-# TOP face, z up out of the face, x along the box's length; H hole, at the centre of the hole's
-# mouth, z up (out of the box, opposite to the insertion direction).
+# Frames (docs/architecture.md, Conventions): W world (z up, floor at z = floor.z_m); O box, at
+# the centre of the box's TOP face, z up out of the face, x along the box's length; H hole, at the
+# centre of the hole's mouth, z up (out of the box, opposite to the insertion direction).
 # Tag frames follow libapriltag's estimate_tag_pose: origin at the tag centre, x to the right and
 # y down as the tag is read, z INTO the tag face. (ViSP's tag frame is this one rotated 180 deg
 # about x.) A tag lying face up on the top face therefore has rpy_deg [180, 0, yaw].

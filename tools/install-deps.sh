@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   # toolchain
   build-essential cmake ninja-build pkg-config clang-format
-  # the design card's five
+  # perception, optimisation and simulation (docs/architecture.md, Modules)
   libopencv-dev libapriltag-dev libeigen3-dev libceres-dev libbullet-dev
   # model, files, CLI
   liburdfdom-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev

@@ -10,7 +10,8 @@
   -> tool (peg) -> tool_tip. Fixed frames: cam0_optical on the platform, cam1_optical on the flange.
 
   LWR4+ joint offsets, axes, limits, masses, COMs and inertias: CentroEPiaggio/kuka-lwr
-  lwr_description (box/cylinder approximations, not identified values); see DESIGN.md.
+  lwr_description (box/cylinder approximations, not identified values); see docs/architecture.md,
+  Robot model.
 
   Platform assumptions (ours, not DLR's): the suspension point is 1.6 m above the floor, the platform
   is 0.8 x 0.8 x 0.2 m, 25 kg, with yaw inertia 4.0 kg m^2 (the paper's admittance uses

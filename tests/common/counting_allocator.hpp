@@ -1,11 +1,11 @@
 #pragma once
 /// @file
-/// Counting allocators for the allocation-freedom tests of the real-time code (DESIGN.md,
-/// Conventions). Replaces the global operator new/delete with counting versions and, except
-/// under AddressSanitizer, interposes malloc itself through glibc's __libc_* entry points,
-/// because Eigen's dynamic-size storage calls malloc directly and would bypass a counting
-/// operator new. ASan owns malloc, so under -DSAMFOV_SANITIZE=ON only operator new is counted
-/// (kCountsMalloc is then false).
+/// Counting allocators for the allocation-freedom tests of the real-time code
+/// (docs/architecture.md, Conventions). Replaces the global operator new/delete with counting
+/// versions and, except under AddressSanitizer, interposes malloc itself through glibc's __libc_*
+/// entry points, because Eigen's dynamic-size storage calls malloc directly and would bypass a
+/// counting operator new. ASan owns malloc, so under -DSAMFOV_SANITIZE=ON only operator new is
+/// counted (kCountsMalloc is then false).
 ///
 /// The replacement functions are definitions: include this header in exactly ONE translation
 /// unit of a test binary (a second one would not link), and give that test its own binary so

@@ -1,8 +1,8 @@
 #pragma once
 /// @file
-/// Output of the calibration tools: the OpenCV FileStorage YAML of DESIGN.md (the keys of
-/// perception's camera_io.hpp, so loadCameraCalibration reads it, then the calibration's own)
-/// and the report folder (tables, PNGs). No OpenCV in this header.
+/// Output of the calibration tools: the OpenCV FileStorage YAML of docs/architecture.md (Files:
+/// camera file; the keys of perception's camera_io.hpp, so loadCameraCalibration reads it, then
+/// the calibration's own) and the report folder (tables, PNGs). No OpenCV in this header.
 
 #include <string>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Robot poses for hand-eye calibration: from a CSV of poses, or by forward kinematics of the
-/// joint states of a recorded dataset (DESIGN.md, Files: ASL/EuRoC-style folder).
+/// joint states of a recorded dataset (docs/architecture.md, Files: dataset folder).
 
 #include <string>
 #include <vector>

@@ -7,7 +7,7 @@
 namespace samfov {
 
 /// Quaternion `q` with its sign flipped, if needed, so that `reference.dot(q) >= 0` (the shorter
-/// of the two equivalent rotations; DESIGN.md, Conventions).
+/// of the two equivalent rotations; docs/architecture.md, Conventions).
 Eigen::Quaterniond alignedQuaternion(const Eigen::Quaterniond& q,
                                      const Eigen::Quaterniond& reference);
 

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Strict YAML reading. Every error names the file and the dotted field path, and says what was
-/// expected; unknown keys are errors (DESIGN.md, Files: "an unknown key is an error").
+/// expected; unknown keys are errors (docs/architecture.md, Files).
 
 #include <yaml-cpp/yaml.h>
 

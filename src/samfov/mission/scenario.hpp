@@ -65,7 +65,8 @@ struct Scenario {
   BaseMode mode = BaseMode::kTorque;
   ControllerKind controller = ControllerKind::kHierarchical;
   double duration_s = 8.0;
-  /// Bent default: the straight-hanging arm is singular for J_3^aug (DESIGN.md, Safety).
+  /// Bent default: the straight-hanging arm is singular for J_3^aug (docs/architecture.md,
+  /// Safety).
   VectorN initial_q = defaultInitialQ();
   /// Base-yaw set-point (rad) applied at yaw_step_at_s through the shaping stage. Unset: the yaw
   /// is held at its initial value.

@@ -17,7 +17,7 @@ void forwardKinematics(const RobotModel& model, RobotData& data, const VectorN& 
 Eigen::Isometry3d framePose(const RobotModel& model, const RobotData& data, int frame) noexcept;
 
 /// Body Jacobian of a frame, linear rows first: V = [v; w] of the frame origin, in the frame's
-/// axes (DESIGN.md: V1 = J1 qd). Needs forwardKinematics(q).
+/// axes (docs/architecture.md, Hierarchical controller: V1 = J1 qd). Needs forwardKinematics(q).
 void frameBodyJacobian(const RobotModel& model, const RobotData& data, int frame,
                        Matrix6N& J) noexcept;
 

@@ -3,7 +3,7 @@
 /// Camera calibration files: OpenCV FileStorage YAML (readable by cv::FileStorage) and Kalibr's
 /// camchain.yaml. Errors throw samfov::Error naming the file and the field.
 ///
-/// FileStorage layout written and read here (DESIGN.md, Files):
+/// FileStorage layout written and read here (docs/architecture.md, Files: camera file):
 ///   %YAML:1.0
 ///   ---
 ///   camera_name: cam0

@@ -1,5 +1,5 @@
-// Closed-loop identity of the velocity-controlled base (paper III-C, DESIGN.md): with the
-// admittance (21), tau_comp and the M_a/C_a weighting, a base that accelerates at the
+// Closed-loop identity of the velocity-controlled base (paper III-C, docs/architecture.md):
+// with the admittance (21), tau_comp and the M_a/C_a weighting, a base that accelerates at the
 // admittance's qdd_b,des and the TRUE arm rows M_mb qdd_b + M_mm qdd_m + C qd|_m + g_m = tau_m
 // give the modified system (22), M_a qdd + C_a qd = tau - g - tau_comp, whose task-space dynamics
 // decouple: Lambda_i nudot_i + mu_ii nu_i = F_ci for every task i (the controller compensates the

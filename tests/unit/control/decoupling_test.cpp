@@ -1,5 +1,6 @@
-// Identities of the decoupling (DESIGN.md, Hierarchical controller): null-space projections,
-// block-diagonal Lambda, the analytic Jbardot against a central difference, Lambdadot = mu + mu^T.
+// Identities of the decoupling (docs/architecture.md, Hierarchical controller): null-space
+// projections, block-diagonal Lambda, the analytic Jbardot against a central difference,
+// Lambdadot = mu + mu^T.
 
 #include <gtest/gtest.h>
 
@@ -64,7 +65,8 @@ TEST_P(DecouplingTest, NullSpaceProjectionsAreExact) {
     const Eigen::Matrix<double, 6, kDof> J1_aug = w.J_aug.topRows<6>();
     const Eigen::Matrix<double, 7, kDof> J2_aug = w.J_aug.topRows<7>();
     const double scale1 = J1_aug.norm(), scale2 = J2_aug.norm();
-    // J_{i-1}^aug N_i^T = 0 and J_{i-1}^aug M^-1 N_i = 0 (DESIGN.md; J N = 0 is not an identity).
+    // J_{i-1}^aug N_i^T = 0 and J_{i-1}^aug M^-1 N_i = 0 (docs/architecture.md, Safety; J N = 0
+    // is not an identity).
     EXPECT_LT((J1_aug * w.N2_T).norm() / scale1, 1e-12);
     EXPECT_LT((J2_aug * w.N3_T).norm() / scale2, 1e-12);
     EXPECT_LT((J1_aug * w.M_w_inv * w.N2_T.transpose()).norm() / (scale1 * w.M_w_inv.norm()),

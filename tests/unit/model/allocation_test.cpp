@@ -1,6 +1,6 @@
-// The model algorithms are real-time code: they must not allocate (DESIGN.md, Conventions). This
-// binary replaces the global operator new/delete and malloc with counting versions
-// (tests/common/counting_allocator.hpp) and runs every algorithm inside a counting window.
+// The model algorithms are real-time code: they must not allocate (docs/architecture.md,
+// Conventions). This binary replaces the global operator new/delete and malloc with counting
+// versions (tests/common/counting_allocator.hpp) and runs every algorithm inside a counting window.
 #include <gtest/gtest.h>
 
 #include <atomic>

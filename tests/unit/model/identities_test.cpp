@@ -1,5 +1,5 @@
-// Identities of the rigid-body algorithms (DESIGN.md, Dynamics): properties that hold for any
-// correct implementation, checked at random states and by finite differences.
+// Identities of the rigid-body algorithms (docs/architecture.md, Dynamics): properties that hold
+// for any correct implementation, checked at random states and by finite differences.
 #include <gtest/gtest.h>
 #include <urdf_parser/urdf_parser.h>
 

@@ -58,7 +58,7 @@ TEST(UrdfLoaderTest, DefaultModelStructure) {
   }
   EXPECT_EQ(model.frames[model.ee_frame].name, "tool_tip");
   EXPECT_EQ(model.frames[model.arm_base_frame].body, 0);
-  // DESIGN.md limits (deg) and torques.
+  // The limits (deg) and torques of docs/architecture.md, Robot model.
   const double deg = M_PI / 180.0;
   const double limits_deg[7] = {170, 120, 170, 120, 170, 120, 170};
   const double efforts[7] = {176, 176, 100, 100, 100, 38, 38};
