@@ -149,9 +149,10 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       if (!tracking(in.box) && !tracking(in.hole)) {
         enter(MissionState::kSearch, t, "box lost before the view was optimised");
       } else if (t - state_start_ >= spec_.observe_s) {
-        enter(MissionState::kFovAdjust, t,
-              fmt("box tracked for %.1f s (confidence %.2f); optimising the view", t - state_start_,
-                  in.box.confidence));
+        enter(
+            MissionState::kFovAdjust, t,
+            fmt("box tracked for %.1f s (confidence %.2f); ", t - state_start_, in.box.confidence) +
+                (spec_.fov.enabled ? "optimising the view" : "FoV optimizer off: yaw held"));
       }
       break;
 
@@ -164,9 +165,9 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
               fmt("hole tracked by cam0 (%.0f measurements, confidence %.2f), yaw settled",
                   in.hole.accepted, in.hole.confidence));
       } else if (t - state_start_ > kViewTimeoutS) {
-        fail(t, fmt("the hole was not seen within %.0f s of optimising the view (box ",
-                    kViewTimeoutS) +
-                    (tracking(in.box) ? "tracked" : "not tracked") + ")");
+        fail(t, fmt("the hole was not seen within %.0f s ", kViewTimeoutS) +
+                    (spec_.fov.enabled ? "of optimising the view" : "with the yaw held") +
+                    " (box " + (tracking(in.box) ? "tracked" : "not tracked") + ")");
       }
       break;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 
@@ -44,6 +45,8 @@ TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> c
                              const TargetTrackerOptions& options)
     : model_(model), cameras_(std::move(cameras)), options_(options) {
   for (const CameraModel& cam : cameras_) cameraMountFrame(model_, cam);  // throws if unknown
+  box_.resize(cameras_.size());
+  hole_.resize(cameras_.size());
 }
 
 TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras,
@@ -53,17 +56,35 @@ TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> c
         return options;
       }()) {}
 
-bool TargetTracker::holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, bool check_axis,
-                                      std::int64_t t_ns) const {
+namespace {
+
+double maxEigenvalue(const Eigen::Matrix3d& P) {
+  return std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P).eigenvalues().maxCoeff());
+}
+
+}  // namespace
+
+double TargetTracker::systematicVariance(double range_m) const {
+  const double t = options_.extrinsic_translation_std_m;
+  const double r = range_m * options_.extrinsic_rotation_std_rad;
+  return t * t + r * r;
+}
+
+bool TargetTracker::holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, int c, double range_m,
+                                      bool check_axis, std::int64_t t_ns) const {
   if (!options_.T_O_H) return true;
-  const TargetEstimate box_now = at(box_, t_ns);
-  if (box_now.status != TargetStatus::kTracking) return true;
+  // The same camera's box shares its calibration error; another camera's does not.
+  TargetEstimate box_now = at(box_[static_cast<std::size_t>(c)].estimate, t_ns);
+  double variance = 0.0;
+  if (box_now.status == TargetStatus::kTracking) {
+    variance = maxEigenvalue(box_now.position_covariance);
+  } else {
+    box_now = fused(box_, t_ns);
+    if (box_now.status != TargetStatus::kTracking) return true;
+    variance = maxEigenvalue(box_now.position_covariance) + systematicVariance(range_m);
+  }
   const Eigen::Isometry3d T_W_H_box = box_now.T_W * *options_.T_O_H;
-  const double sigma = std::sqrt(
-      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(box_now.position_covariance)
-                        .eigenvalues()
-                        .maxCoeff()));
-  const double gate = options_.hole_box_gate_m + 3.0 * sigma;
+  const double gate = options_.hole_box_gate_m + 3.0 * std::sqrt(variance);
   if (!((T_W_H.translation() - T_W_H_box.translation()).norm() <= gate)) return false;
   if (check_axis) {
     const Eigen::Vector3d a = T_W_H.linear().col(2), b = T_W_H_box.linear().col(2);
@@ -105,71 +126,94 @@ bool TargetTracker::cameraPoseAt(int camera_index, std::int64_t t_ns, Eigen::Iso
   return true;
 }
 
-FrameResult TargetTracker::fuse(TargetEstimate& target, const Eigen::Isometry3d& T_W_measured,
-                                const Eigen::Matrix3d& R_W, std::int64_t t_ns,
+FrameResult TargetTracker::fuse(Tracks& tracks, int c, const Eigen::Isometry3d& T_W_measured,
+                                const Eigen::Matrix3d& R_W, double range_m, std::int64_t t_ns,
                                 MeasuredOrientation orientation) {
+  TargetEstimate& target = tracks[static_cast<std::size_t>(c)].estimate;
   const TargetEstimate now = at(target, t_ns);
   const bool fresh = now.status != TargetStatus::kTracking;
-  const Eigen::Vector3d z_estimate = target.T_W.linear().col(2);
+  // A fresh track is compared with the other cameras' estimate, the gate widened by both
+  // cameras' systematic error; a running one with itself (its calibration error is common).
+  const TargetEstimate others = fresh ? fused(tracks, t_ns, c) : TargetEstimate{};
+  const bool gated = !fresh || others.status == TargetStatus::kTracking;
+  const TargetEstimate& reference = fresh ? others : target;
+  const Eigen::Vector3d z_estimate = reference.T_W.linear().col(2);
   const Eigen::Vector3d z_measured = T_W_measured.linear().col(2);
-  if (!fresh) {
-    const double dp = (T_W_measured.translation() - target.T_W.translation()).norm();
-    double dr = 0.0;
-    if (orientation == MeasuredOrientation::kFull) {
-      dr = rotationAngle(target.T_W.linear().transpose() * T_W_measured.linear());
-    } else if (orientation == MeasuredOrientation::kAxis) {
-      dr = std::atan2(z_estimate.cross(z_measured).norm(), z_estimate.dot(z_measured));
-    }
-    if (dp > options_.position_gate_m || dr > options_.orientation_gate_rad) {
-      ++target.rejected;
-      ++target.consecutive_outliers;
-      if (target.consecutive_outliers < options_.reinit_after_outliers)
-        return FrameResult::kRejectedOutlier;
-      // The target itself moved: restart from this measurement.
-      const int rejected_inconsistent = target.rejected_inconsistent;
-      target = TargetEstimate{};
-      target.rejected_inconsistent = rejected_inconsistent;
-      target.T_W = T_W_measured;
-      target.position_covariance = R_W;
-      target.status = TargetStatus::kTracking;
-      target.last_update_ns = t_ns;
-      target.accepted = 1;
-      return FrameResult::kReinitialised;
-    }
-  }
-  target.consecutive_outliers = 0;
-  if (fresh) {
-    const int accepted = target.accepted, rejected = target.rejected;
+  // A restart after outliers (the target moved) also restarts the counts behind the confidence.
+  auto restart = [&](FrameResult result) {
+    const bool moved = result == FrameResult::kReinitialised;
+    const int accepted = moved ? 0 : target.accepted, rejected = moved ? 0 : target.rejected;
     const int rejected_inconsistent = target.rejected_inconsistent;
     target = TargetEstimate{};
-    target.accepted = accepted;
+    target.accepted = accepted + 1;
     target.rejected = rejected;
     target.rejected_inconsistent = rejected_inconsistent;
     target.T_W = T_W_measured;
     target.position_covariance = R_W;
-  } else {
-    // Kalman update of a random-walk position; the same scalar gain blends the orientation.
-    const double dt = std::max(0.0, 1e-9 * static_cast<double>(t_ns - target.last_update_ns));
-    const Eigen::Matrix3d P = target.position_covariance +
-                              Eigen::Matrix3d::Identity() * options_.process_noise_m2_per_s * dt;
-    const Eigen::Matrix3d K = P * (P + R_W).inverse();
-    target.T_W.translation() += K * (T_W_measured.translation() - target.T_W.translation());
-    target.position_covariance = (Eigen::Matrix3d::Identity() - K) * P;
-    const double gain = std::clamp(K.trace() / 3.0, 0.0, 1.0);
-    const Eigen::Quaterniond q_est(target.T_W.linear());
+    target.status = TargetStatus::kTracking;
+    target.last_update_ns = t_ns;
+    tracks[static_cast<std::size_t>(c)].range_m = range_m;
+    return result;
+  };
+  if (gated) {
+    const double dp = (T_W_measured.translation() - reference.T_W.translation()).norm();
+    double dr = 0.0;
     if (orientation == MeasuredOrientation::kFull) {
-      const Eigen::Quaterniond q_meas =
-          alignedQuaternion(Eigen::Quaterniond(T_W_measured.linear()), q_est);
-      target.T_W.linear() = q_est.slerp(gain, q_meas).normalized().toRotationMatrix();
+      dr = rotationAngle(reference.T_W.linear().transpose() * T_W_measured.linear());
     } else if (orientation == MeasuredOrientation::kAxis) {
-      // The same fraction of the smallest rotation that takes the estimated axis to the
-      // measured one: the axis is filtered, the arbitrary x axis stays where it was.
-      const Eigen::Quaterniond to_measured =
-          Eigen::Quaterniond::FromTwoVectors(z_estimate, z_measured);
-      const Eigen::Quaterniond step = Eigen::Quaterniond::Identity().slerp(gain, to_measured);
-      target.T_W.linear() = (step * q_est).normalized().toRotationMatrix();
+      dr = std::atan2(z_estimate.cross(z_measured).norm(), z_estimate.dot(z_measured));
+    }
+    const double widen = fresh ? 3.0 * std::sqrt(maxEigenvalue(others.position_covariance) +
+                                                 systematicVariance(range_m))
+                               : 0.0;
+    if (dp > options_.position_gate_m + widen || dr > options_.orientation_gate_rad) {
+      ++target.rejected;
+      ++target.consecutive_outliers;
+      if (target.consecutive_outliers < options_.reinit_after_outliers)
+        return FrameResult::kRejectedOutlier;
+      // The target itself moved: restart from this measurement, and drop the other cameras'
+      // tracks that disagree with it.
+      restart(FrameResult::kReinitialised);
+      for (std::size_t j = 0; j < tracks.size(); ++j) {
+        if (static_cast<int>(j) == c) continue;
+        TargetEstimate& other = tracks[j].estimate;
+        if (at(other, t_ns).status != TargetStatus::kTracking) continue;
+        const double gate =
+            options_.position_gate_m +
+            3.0 * std::sqrt(maxEigenvalue(other.position_covariance + R_W) +
+                            systematicVariance(range_m) + systematicVariance(tracks[j].range_m));
+        if ((other.T_W.translation() - T_W_measured.translation()).norm() > gate) {
+          other.status = TargetStatus::kLost;
+        }
+      }
+      return FrameResult::kReinitialised;
     }
   }
+  target.consecutive_outliers = 0;
+  if (fresh) return restart(FrameResult::kAccepted);
+  // Kalman update of a random-walk position; the same scalar gain blends the orientation.
+  const double dt = std::max(0.0, 1e-9 * static_cast<double>(t_ns - target.last_update_ns));
+  const Eigen::Matrix3d P = target.position_covariance +
+                            Eigen::Matrix3d::Identity() * options_.process_noise_m2_per_s * dt;
+  const Eigen::Matrix3d K = P * (P + R_W).inverse();
+  target.T_W.translation() += K * (T_W_measured.translation() - target.T_W.translation());
+  target.position_covariance = (Eigen::Matrix3d::Identity() - K) * P;
+  const double gain = std::clamp(K.trace() / 3.0, 0.0, 1.0);
+  const Eigen::Quaterniond q_est(target.T_W.linear());
+  if (orientation == MeasuredOrientation::kFull) {
+    const Eigen::Quaterniond q_meas =
+        alignedQuaternion(Eigen::Quaterniond(T_W_measured.linear()), q_est);
+    target.T_W.linear() = q_est.slerp(gain, q_meas).normalized().toRotationMatrix();
+  } else if (orientation == MeasuredOrientation::kAxis) {
+    // The same fraction of the smallest rotation that takes the estimated axis to the
+    // measured one: the axis is filtered, the arbitrary x axis stays where it was.
+    const Eigen::Quaterniond to_measured =
+        Eigen::Quaterniond::FromTwoVectors(z_estimate, z_measured);
+    const Eigen::Quaterniond step = Eigen::Quaterniond::Identity().slerp(gain, to_measured);
+    target.T_W.linear() = (step * q_est).normalized().toRotationMatrix();
+  }
+  Track& track = tracks[static_cast<std::size_t>(c)];
+  track.range_m += gain * (range_m - track.range_m);  // the range the estimate averages
   target.status = TargetStatus::kTracking;
   target.last_update_ns = std::max(target.last_update_ns, t_ns);
   ++target.accepted;
@@ -181,6 +225,7 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
   if (!cameraPoseAt(frame.camera_index, frame.exposure_ns, &T_W_C)) {
     return {FrameResult::kNoJointState, FrameResult::kNoJointState};
   }
+  const int c = frame.camera_index;
   const double floor2 = options_.min_measurement_std_m * options_.min_measurement_std_m;
   FrameResult box_result = FrameResult::kNoMeasurement;
   if (frame.box.ok()) {
@@ -192,12 +237,17 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
       R = Eigen::Matrix3d::Identity() * options_.default_measurement_std_m *
           options_.default_measurement_std_m;
     R += Eigen::Matrix3d::Identity() * floor2;
-    box_result = fuse(box_, T_W_O, R, frame.exposure_ns, MeasuredOrientation::kFull);
+    box_result = fuse(box_, c, T_W_O, R, frame.box.T_C_O.translation().norm(), frame.exposure_ns,
+                      MeasuredOrientation::kFull);
   }
   // A hole track that disagrees with the tracked box is dropped (the box is the better evidence).
-  if (hole_.status == TargetStatus::kTracking &&
-      !holeAgreesWithBox(hole_.T_W, false, frame.exposure_ns)) {
-    hole_.status = TargetStatus::kLost;
+  for (std::size_t j = 0; j < hole_.size(); ++j) {
+    TargetEstimate& h = hole_[j].estimate;
+    if (h.status == TargetStatus::kTracking &&
+        !holeAgreesWithBox(h.T_W, static_cast<int>(j), hole_[j].range_m, false,
+                           frame.exposure_ns)) {
+      h.status = TargetStatus::kLost;
+    }
   }
   FrameResult hole_result = FrameResult::kNoMeasurement;
   if (frame.hole.found) {
@@ -219,11 +269,13 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
     const MeasuredOrientation axis =
         frame.hole.axis_ambiguous ? MeasuredOrientation::kNone : MeasuredOrientation::kAxis;
     const Eigen::Isometry3d T_W_H = T_W_C * T_C_H;
-    if (!holeAgreesWithBox(T_W_H, axis == MeasuredOrientation::kAxis, frame.exposure_ns)) {
-      ++hole_.rejected_inconsistent;
+    const double range = frame.hole.center_C.norm();
+    if (!holeAgreesWithBox(T_W_H, c, range, axis == MeasuredOrientation::kAxis,
+                           frame.exposure_ns)) {
+      ++hole_[static_cast<std::size_t>(c)].estimate.rejected_inconsistent;
       hole_result = FrameResult::kRejectedInconsistent;
     } else {
-      hole_result = fuse(hole_, T_W_H, R, frame.exposure_ns, axis);
+      hole_result = fuse(hole_, c, T_W_H, R, range, frame.exposure_ns, axis);
     }
   }
   return {box_result, hole_result};
@@ -232,7 +284,7 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
 TargetEstimate TargetTracker::at(const TargetEstimate& target, std::int64_t now_ns) const {
   TargetEstimate out = target;
   if (target.status == TargetStatus::kUnknown) return out;
-  if (target.status == TargetStatus::kLost) {  // dropped (inconsistent with the box)
+  if (target.status == TargetStatus::kLost) {  // dropped (inconsistent)
     out.confidence = 0.0;
     return out;
   }
@@ -250,7 +302,66 @@ TargetEstimate TargetTracker::at(const TargetEstimate& target, std::int64_t now_
   return out;
 }
 
-TargetEstimate TargetTracker::box(std::int64_t now_ns) const { return at(box_, now_ns); }
-TargetEstimate TargetTracker::hole(std::int64_t now_ns) const { return at(hole_, now_ns); }
+TargetEstimate TargetTracker::fused(const Tracks& tracks, std::int64_t now_ns, int exclude) const {
+  TargetEstimate out;
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d information_p = Eigen::Vector3d::Zero();
+  double best_trace = std::numeric_limits<double>::infinity();
+  std::int64_t latest_ns = std::numeric_limits<std::int64_t>::min();
+  bool any_lost = false;
+  for (std::size_t j = 0; j < tracks.size(); ++j) {
+    if (static_cast<int>(j) == exclude) continue;
+    const TargetEstimate e = at(tracks[j].estimate, now_ns);
+    out.accepted += e.accepted;
+    out.rejected += e.rejected;
+    out.rejected_inconsistent += e.rejected_inconsistent;
+    out.consecutive_outliers = std::max(out.consecutive_outliers, e.consecutive_outliers);
+    if (e.status == TargetStatus::kUnknown) continue;
+    if (e.status != TargetStatus::kTracking) {
+      any_lost = true;
+      // Nothing tracked: the last estimate stays readable.
+      if (out.status != TargetStatus::kTracking && e.last_update_ns > latest_ns) {
+        latest_ns = e.last_update_ns;
+        out.T_W = e.T_W;
+        out.position_covariance = e.position_covariance;
+        out.last_update_ns = e.last_update_ns;
+      }
+      continue;
+    }
+    const Eigen::Matrix3d C =
+        e.position_covariance + Eigen::Matrix3d::Identity() * systematicVariance(tracks[j].range_m);
+    const Eigen::Matrix3d C_inv = C.inverse();
+    information += C_inv;
+    information_p += C_inv * e.T_W.translation();
+    if (C.trace() < best_trace) {
+      best_trace = C.trace();
+      out.T_W.linear() = e.T_W.linear();
+    }
+    out.status = TargetStatus::kTracking;
+    out.confidence = std::max(out.confidence, e.confidence);
+    out.last_update_ns = std::max(out.last_update_ns, e.last_update_ns);
+  }
+  if (out.status == TargetStatus::kTracking) {
+    out.position_covariance = information.inverse();
+    out.T_W.translation() = out.position_covariance * information_p;
+  } else if (any_lost) {
+    out.status = TargetStatus::kLost;
+    out.confidence = 0.0;
+  }
+  return out;
+}
+
+TargetEstimate TargetTracker::box(std::int64_t now_ns) const { return fused(box_, now_ns); }
+TargetEstimate TargetTracker::hole(std::int64_t now_ns) const { return fused(hole_, now_ns); }
+
+TargetEstimate TargetTracker::box(std::int64_t now_ns, int camera_index) const {
+  if (camera_index < 0 || camera_index >= static_cast<int>(box_.size())) return {};
+  return at(box_[static_cast<std::size_t>(camera_index)].estimate, now_ns);
+}
+
+TargetEstimate TargetTracker::hole(std::int64_t now_ns, int camera_index) const {
+  if (camera_index < 0 || camera_index >= static_cast<int>(hole_.size())) return {};
+  return at(hole_[static_cast<std::size_t>(camera_index)].estimate, now_ns);
+}
 
 }  // namespace samfov

@@ -9,13 +9,22 @@
 /// same gain and gated with orientation_gate_rad). Each target has a confidence, and is lost
 /// after a timeout without an accepted measurement.
 ///
-/// The hole is gated against the box: while the box is tracked and the hole's place in the box
-/// is known (TargetTrackerOptions::T_O_H, set by the constructor that takes the Scene), a hole
-/// measurement farther than hole_box_gate_m (plus 3 sigma of the box position) from
-/// T_W_O * T_O_H, or whose axis is off the box's by more than orientation_gate_rad, is
-/// inconsistent: it is neither fused nor allowed to (re)initialise the hole track, and is counted
-/// in TargetEstimate::rejected_inconsistent. A hole track that itself disagrees with the tracked
-/// box (e.g. started before the box was seen) is dropped (kLost).
+/// Each camera keeps its own track of each target, and box()/hole() fuse them. Why: a camera's
+/// extrinsic calibration error is shared by all its measurements, so averaging many frames of a
+/// far camera never removes it; the per-camera tracks are weighted by their covariance plus this
+/// systematic part (extrinsic_*_std, the rotation part growing with the range), so cam1's close
+/// view of the hole dominates cam0's view from 2 m once cam1 sees it. A camera's first
+/// measurement is gated against the other cameras' estimate (widened by the systematic part),
+/// and a track that restarts elsewhere (the target moved) drops the tracks that disagree.
+///
+/// The hole is gated against the box (the same camera's box track when it has one, so that the
+/// calibration error cancels; otherwise the fused box with the systematic part): while it is
+/// tracked and the hole's place in the box is known (TargetTrackerOptions::T_O_H, set by the
+/// constructor that takes the Scene), a hole measurement farther than hole_box_gate_m (plus 3 sigma
+/// of the box position) from T_W_O * T_O_H, or whose axis is off the box's by more than
+/// orientation_gate_rad, is inconsistent: it is neither fused nor allowed to (re)initialise the
+/// hole track, and is counted in TargetEstimate::rejected_inconsistent. A hole track that itself
+/// disagrees with the tracked box (e.g. started before the box was seen) is dropped (kLost).
 
 #include <cstdint>
 #include <deque>
@@ -51,6 +60,11 @@ struct TargetTrackerOptions {
   /// Hole vs T_W_O * T_O_H, plus 3 sigma of the box position: the default keeps every fused
   /// hole within 1 cm of where the tracked box puts it.
   double hole_box_gate_m = 0.008;
+  /// Standard deviations of each camera's extrinsic calibration error (unknown to the tracker,
+  /// assumed isotropic): a measurement at range r carries sqrt(t^2 + (r * rot)^2) per axis that
+  /// averaging does not remove.
+  double extrinsic_rotation_std_rad = 0.2 * 3.14159265358979 / 180.0;
+  double extrinsic_translation_std_m = 0.002;
 };
 
 enum class TargetStatus { kUnknown, kTracking, kLost };
@@ -107,27 +121,46 @@ class TargetTracker {
 
   /// Estimates at time `now_ns` (confidence decays, status turns kLost after the timeout). The
   /// hole's T_W has the hole axis as z; its x axis is arbitrary (kept from the first measurement).
+  /// position_covariance includes the cameras' systematic part. Counts are summed over cameras.
   TargetEstimate box(std::int64_t now_ns) const;
   TargetEstimate hole(std::int64_t now_ns) const;
+  /// One camera's own track (its covariance without the systematic part).
+  TargetEstimate box(std::int64_t now_ns, int camera_index) const;
+  TargetEstimate hole(std::int64_t now_ns, int camera_index) const;
 
  private:
   /// What a measurement tells about the target's orientation: nothing, all of it (box), or only
   /// the direction of its z axis (hole).
   enum class MeasuredOrientation { kNone, kFull, kAxis };
-  FrameResult fuse(TargetEstimate& target, const Eigen::Isometry3d& T_W_measured,
-                   const Eigen::Matrix3d& R_W, std::int64_t t_ns, MeasuredOrientation orientation);
+  /// One camera's track of one target, and the range of its last measurement.
+  struct Track {
+    TargetEstimate estimate;
+    double range_m = 0.0;
+  };
+  using Tracks = std::vector<Track>;  // one per camera
+  /// Fuses a measurement from camera `c` at `range_m` into tracks[c]; a fresh track is gated
+  /// against the other cameras' fused estimate.
+  FrameResult fuse(Tracks& tracks, int c, const Eigen::Isometry3d& T_W_measured,
+                   const Eigen::Matrix3d& R_W, double range_m, std::int64_t t_ns,
+                   MeasuredOrientation orientation);
   TargetEstimate at(const TargetEstimate& target, std::int64_t now_ns) const;
-  /// Whether a hole pose in W agrees with the box tracked at t (true if the box is not tracked
-  /// or T_O_H is unknown). `check_axis`: also compare the axis.
-  bool holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, bool check_axis, std::int64_t t_ns) const;
+  /// The tracks fused (inverse covariance weights, systematic part included), without camera
+  /// `exclude`. The orientation is the best-weighted track's.
+  TargetEstimate fused(const Tracks& tracks, std::int64_t now_ns, int exclude = -1) const;
+  /// Variance per axis of a camera's systematic error at range r.
+  double systematicVariance(double range_m) const;
+  /// Whether a hole pose in W seen by camera `c` at `range_m` agrees with the box tracked at t
+  /// (true if the box is not tracked or T_O_H is unknown). `check_axis`: also the axis.
+  bool holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, int c, double range_m, bool check_axis,
+                         std::int64_t t_ns) const;
 
   const RobotModel& model_;
   RobotData data_;
   std::vector<CameraModel> cameras_;
   TargetTrackerOptions options_;
   std::deque<std::pair<std::int64_t, VectorN>> joints_;
-  TargetEstimate box_;
-  TargetEstimate hole_;
+  Tracks box_;
+  Tracks hole_;
 };
 
 }  // namespace samfov

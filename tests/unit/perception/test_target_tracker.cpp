@@ -215,9 +215,11 @@ TEST(TargetTracker, FollowsARotatingHoleAxisAndRejectsAnOutlierAxis) {
   EXPECT_EQ(after.rejected, hole.rejected + 1);
   EXPECT_LT((after.T_W.linear() - hole.T_W.linear()).norm(), 1e-12);
   EXPECT_LT((after.T_W.translation() - hole.T_W.translation()).norm(), 1e-12);
-  // The same axis flagged ambiguous: the position is fused, the axis is not.
+  // The same axis flagged ambiguous: the position is fused, the axis is not (cam1's own track).
+  const TargetEstimate cam1_before = tracker.hole(now, 1);
   EXPECT_EQ(tracker.addFrame(holeFrame(1, t, off_W, true)).second, FrameResult::kAccepted);
-  EXPECT_LT((tracker.hole(now).T_W.linear() - hole.T_W.linear()).norm(), 1e-12);
+  EXPECT_LT((tracker.hole(now, 1).T_W.linear() - cam1_before.T_W.linear()).norm(), 1e-12);
+  EXPECT_EQ(tracker.hole(now, 1).accepted, cam1_before.accepted + 1);
 }
 
 /// A frame of the fixture whose hole measurement is displaced by `offset_W` (world frame).
@@ -315,6 +317,111 @@ TEST(TargetTracker, WithoutTheHolePlaceTheHoleIsNotGatedOnTheBox) {
   EXPECT_EQ(shifted.addFrame(fx.frame(0, 0.1, rng)).second, FrameResult::kRejectedInconsistent);
   EXPECT_EQ(shifted.addFrame(displacedHole(fx, 0, 0.12, rng, Eigen::Vector3d(0.05, 0, 0))).second,
             FrameResult::kAccepted);
+}
+
+// cam0's extrinsics are off (a 10 mm bias at the box, the same in every frame); a flange camera
+// 0.25 m above the hole is right. Averaging 100 cam0 frames from 1.3 m cannot remove the bias;
+// weighting each camera's track by its covariance plus the systematic part at its range lets
+// 10 close frames dominate.
+TEST(TargetTracker, ACloseCameraOutweighsManyFramesOfAFarBiasedOne) {
+  Fixture fx;
+  const VectorN q = fx.q(0.0);
+  forwardKinematics(fx.model, fx.data, q);
+  // The close camera: on the flange, optical axis down the hole axis, 0.25 m above the mouth.
+  CameraModel close = fx.cam1;
+  const Eigen::Isometry3d T_W_H = fx.scene.T_W_H();
+  Eigen::Isometry3d T_W_Cc = T_W_H;
+  T_W_Cc.linear() = T_W_H.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
+  T_W_Cc.translation() += 0.25 * T_W_H.linear().col(2);
+  close.T_mount_C = framePose(fx.model, fx.data, fx.model.flange_frame).inverse() * T_W_Cc;
+  TargetTracker tracker(fx.model, {fx.cam0, close}, fx.scene);
+  for (double t = 0.0; t <= 4.0 + 1e-9; t += 0.002)
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), q);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  const Eigen::Vector3d bias_W(0.008, -0.006, 0.0);
+  auto measure = [&](int index, double t, const Eigen::Vector3d& offset_W, bool tags) {
+    const Eigen::Isometry3d T_W_C =
+        cameraPoseInWorld(fx.model, fx.data, q, index ? close : fx.cam0);
+    CameraFrame f;
+    f.camera_index = index;
+    f.exposure_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    const Eigen::Vector3d n(noise(rng), noise(rng), noise(rng));
+    if (tags) {
+      f.box.status = BoxPoseStatus::kOk;
+      f.box.T_C_O = T_W_C.inverse() * Eigen::Translation3d(offset_W + n) * fx.scene.T_W_O;
+      f.box.covariance.setZero();
+      f.box.covariance.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * 2.5e-7;
+      f.box.covariance.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * 1e-6;
+    }
+    const Eigen::Isometry3d T_C_H = T_W_C.inverse() * Eigen::Translation3d(offset_W + n) * T_W_H;
+    f.hole.found = true;
+    f.hole.method = HoleMethod::kPredictedRoi;
+    f.hole.center_C = T_C_H.translation();
+    f.hole.axis_C = T_C_H.linear().col(2);
+    return f;
+  };
+  double t = 0.1;
+  for (int i = 0; i < 100; ++i, t += 1.0 / 30.0) tracker.addFrame(measure(0, t, bias_W, true));
+  const std::int64_t t0_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+  const double cam0_only = (tracker.hole(t0_ns).T_W.translation() - T_W_H.translation()).norm();
+  EXPECT_NEAR(cam0_only, bias_W.norm(), 0.001);
+  // The fused covariance keeps the systematic part: it does not shrink with the frame count.
+  const double sigma0 = std::sqrt(tracker.hole(t0_ns).position_covariance.trace() / 3.0);
+  EXPECT_GT(sigma0, 0.002);
+  // The close camera sees no tags: its hole, 10 mm from where cam0's box puts it, is consistent
+  // once both cameras' calibration error is allowed for; the 8 mm gate alone would refuse it.
+  int accepted = 0;
+  for (int i = 0; i < 10; ++i, t += 1.0 / 30.0) {
+    accepted += tracker.addFrame(measure(1, t, Eigen::Vector3d::Zero(), false)).second ==
+                FrameResult::kAccepted;
+    tracker.addFrame(measure(0, t + 0.5 / 30.0, bias_W, true));
+  }
+  EXPECT_EQ(accepted, 10);
+  const std::int64_t t1_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+  const double fused = (tracker.hole(t1_ns).T_W.translation() - T_W_H.translation()).norm();
+  // Measured 1.9 mm: cam0 at 1.3 m carries 4.9 mm of systematic error per axis, the close
+  // camera 2.2 mm (plus its track's 1 mm), so it weighs about 4:1; a plain average keeps 9 mm.
+  EXPECT_LT(fused, 0.25 * cam0_only);
+  // Each camera's own track: cam0 keeps its bias, the close camera has none.
+  EXPECT_NEAR((tracker.hole(t1_ns, 0).T_W.translation() - T_W_H.translation()).norm(),
+              bias_W.norm(), 0.001);
+  EXPECT_LT((tracker.hole(t1_ns, 1).T_W.translation() - T_W_H.translation()).norm(), 0.001);
+  std::printf(
+      "[tracker] cam0 biased 10 mm: hole error %.2f mm from cam0 alone, %.2f mm with 10 "
+      "frames of a camera 0.25 m away\n",
+      1e3 * cam0_only, 1e3 * fused);
+}
+
+// A camera's first measurement far from the other camera's track is an outlier, not a new
+// track; if it persists (the target moved), the disagreeing track is dropped.
+TEST(TargetTracker, AFreshCameraTrackIsGatedOnTheOtherCameras) {
+  Fixture fx;
+  TargetTracker tracker(fx.model, {fx.cam0, fx.cam1});
+  std::mt19937 rng(10);
+  for (double t = 0.0; t <= 2.0 + 1e-9; t += 0.002)
+    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), fx.q(t));
+  for (int i = 0; i < 5; ++i) tracker.addFrame(fx.frame(0, 0.1 + 0.02 * i, rng));
+  auto moved = [&](double t) {
+    CameraFrame f = fx.frame(1, t, rng);
+    f.box.T_C_O =
+        fx.cameraPose(1, t).inverse() * Eigen::Translation3d(0.0, 0.3, 0.0) * fx.scene.T_W_O;
+    f.hole = HoleDetection{};
+    return f;
+  };
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(tracker.addFrame(moved(0.3 + 0.02 * i)).first, FrameResult::kRejectedOutlier) << i;
+  EXPECT_EQ(tracker.box(static_cast<std::int64_t>(0.4e9), 1).status, TargetStatus::kUnknown);
+  EXPECT_LT((tracker.box(static_cast<std::int64_t>(0.4e9)).T_W.translation() -
+             fx.scene.T_W_O.translation())
+                .norm(),
+            0.003);
+  EXPECT_EQ(tracker.addFrame(moved(0.4)).first, FrameResult::kReinitialised);
+  EXPECT_EQ(tracker.box(static_cast<std::int64_t>(0.4e9), 0).status, TargetStatus::kLost);
+  EXPECT_NEAR((tracker.box(static_cast<std::int64_t>(0.4e9)).T_W.translation() -
+               fx.scene.T_W_O.translation())
+                  .y(),
+              0.3, 0.003);
 }
 
 TEST(TargetTracker, CameraMountFrameIsCheckedAtConstruction) {
