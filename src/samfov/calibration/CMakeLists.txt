@@ -7,4 +7,4 @@ samfov_add_module(calibration
   SOURCES calibration_target.cpp target_detector.cpp intrinsic_calibration.cpp
     hand_eye_calibration.cpp robot_poses.cpp calibration_report.cpp
   DEPS samfov::perception samfov::model
-  PRIVATE_DEPS ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres)
+  PRIVATE_DEPS samfov::dataset ${OpenCV_LIBS} apriltag::apriltag Ceres::ceres)

@@ -7,6 +7,8 @@
 
 #include "samfov/core/csv.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/dataset/dataset_reader.hpp"
+#include "samfov/dataset/joint_interpolation.hpp"
 #include "samfov/model/kinematics.hpp"
 
 namespace samfov {
@@ -14,20 +16,6 @@ namespace {
 
 std::string baseName(const std::string& path) {
   return std::filesystem::path(path).filename().string();
-}
-
-std::int64_t timestampCell(const csv::Table& table, std::size_t row, std::size_t col) {
-  const std::string& text = table.rows[row][col];
-  try {
-    std::size_t used = 0;
-    const long long value = std::stoll(text, &used);
-    if (used != text.size()) throw std::invalid_argument("trailing");
-    return value;
-  } catch (const std::exception&) {
-    throw Error(table.file + ": line " + std::to_string(table.line_numbers[row]),
-                "column '" + table.header[col] + "': expected an integer timestamp in ns, got '" +
-                    text + "'");
-  }
 }
 
 }  // namespace
@@ -90,44 +78,43 @@ std::vector<PosedImage> matchPosesToImages(const std::vector<PosedImage>& poses,
 std::vector<PosedImage> posesFromDataset(const std::string& dataset_dir, const std::string& camera,
                                          HandEyeSetup setup, const RobotModel& model) {
   namespace fs = std::filesystem;
-  const std::string camera_csv = (fs::path(dataset_dir) / camera / "data.csv").string();
-  const std::string joints_csv = (fs::path(dataset_dir) / "joints" / "data.csv").string();
-  const csv::Table images = csv::readFile(camera_csv);
-  const csv::Table joints = csv::readFile(joints_csv);
-  const std::size_t image_t = images.column("timestamp [ns]");
-  const std::size_t image_file = images.column("filename");
-  const std::size_t joint_t = joints.column("timestamp [ns]");
-  std::size_t q_cols[kDof];
-  for (int i = 0; i < kDof; ++i) q_cols[i] = joints.column("q" + std::to_string(i));
-  if (joints.rows.size() < 2) throw Error(joints_csv, "expected at least 2 joint samples");
-  if (images.rows.empty()) throw Error(camera_csv, "no images listed");
-
-  std::vector<std::int64_t> t(joints.rows.size());
-  std::vector<VectorN> q(joints.rows.size());
-  for (std::size_t r = 0; r < joints.rows.size(); ++r) {
-    t[r] = timestampCell(joints, r, joint_t);
-    if (r > 0 && t[r] <= t[r - 1]) {
-      throw Error(joints_csv + ": line " + std::to_string(joints.line_numbers[r]),
-                  "timestamps must increase");
+  // The dataset module reads the layout; calibration wants every row of the camera and the
+  // joints, so what the reader would skip is an error here (the images are checked when the
+  // target is detected).
+  dataset::DatasetLoadOptions load;
+  load.cameras = {camera};
+  load.check_image_files = false;
+  const dataset::Dataset ds = dataset::loadDataset(dataset_dir, load);
+  const std::string truth_dir = (fs::path(dataset_dir) / "groundtruth").string();
+  for (const dataset::DatasetIssue& issue : ds.issues) {
+    if (issue.reason == dataset::IssueReason::kMissingSensorYaml ||
+        issue.reason == dataset::IssueReason::kInvalidSensorYaml ||
+        issue.file.rfind(truth_dir, 0) == 0) {
+      continue;
     }
-    for (int i = 0; i < kDof; ++i) q[r][i] = joints.number(r, q_cols[i]);
+    throw Error(issue.file + (issue.line > 0 ? ": line " + std::to_string(issue.line) : ""),
+                std::string(dataset::toString(issue.reason)) + ": " + issue.detail);
   }
+  const std::string joints_csv = (fs::path(dataset_dir) / "joints" / "data.csv").string();
+  const std::string camera_csv = (fs::path(dataset_dir) / camera / "data.csv").string();
+  if (ds.joints.size() < 2) throw Error(joints_csv, "expected at least 2 joint samples");
+  const dataset::CameraStream& images = ds.cameras.front();
+  if (images.frames.empty()) throw Error(camera_csv, "no images listed");
   RobotData data;
   std::vector<PosedImage> out;
-  for (std::size_t r = 0; r < images.rows.size(); ++r) {
-    const std::int64_t ti = timestampCell(images, r, image_t);
-    if (ti < t.front() || ti > t.back()) {
-      throw Error(camera_csv + ": line " + std::to_string(images.line_numbers[r]),
-                  "image timestamp " + std::to_string(ti) + " ns is outside the joint states' " +
-                      std::to_string(t.front()) + " .. " + std::to_string(t.back()) + " ns");
+  for (const dataset::Frame& frame : images.frames) {
+    dataset::JointSample joints;
+    if (dataset::interpolateJoints(ds.joints, frame.timestamp_ns, &joints, -1) !=
+        dataset::JointLookup::kOk) {
+      throw Error(camera_csv + ": line " + std::to_string(frame.line),
+                  "image timestamp " + std::to_string(frame.timestamp_ns) +
+                      " ns is outside the joint states' " +
+                      std::to_string(ds.joints.front().timestamp_ns) + " .. " +
+                      std::to_string(ds.joints.back().timestamp_ns) + " ns");
     }
-    const std::size_t hi = static_cast<std::size_t>(
-        std::max<std::ptrdiff_t>(1, std::lower_bound(t.begin(), t.end(), ti) - t.begin()));
-    const double s = static_cast<double>(ti - t[hi - 1]) / static_cast<double>(t[hi] - t[hi - 1]);
-    const VectorN qi = (1.0 - s) * q[hi - 1] + s * q[hi];
-    forwardKinematics(model, data, qi);
+    forwardKinematics(model, data, joints.q);
     PosedImage p;
-    p.image = (fs::path(dataset_dir) / camera / "data" / images.rows[r][image_file]).string();
+    p.image = frame.path;
     if (setup == HandEyeSetup::kEyeInHand) {
       p.T_B_H = framePose(model, data, model.flange_frame);
     } else {

@@ -32,7 +32,8 @@ std::vector<PosedImage> matchPosesToImages(const std::vector<PosedImage>& poses,
                                            const std::string& poses_file);
 
 /// Poses from a dataset folder: `<camera>/data.csv` (`#timestamp [ns],filename`, images in
-/// `<camera>/data/`) and `joints/data.csv` (`#timestamp [ns]`, q0..q7, qd0..qd7). The joint
+/// `<camera>/data/`) and `joints/data.csv` (`#timestamp [ns]`, q0..q7, qd0..qd7), read by
+/// samfov::dataset::loadDataset (a row it would skip is an error here). The joint
 /// angles are interpolated linearly at each image timestamp; FK of `model` gives T_W_F
 /// (eye-in-hand; the world is the fixed base) or T_B_E = T_W_B^-1 T_W_E (eye-to-hand, B the
 /// platform, which turns with the yaw). Images outside the joint time range throw.

@@ -1,0 +1,5 @@
+# The dataset layout (src/samfov/dataset): writer -> reader round trip, calibration's dataset
+# poses on the writer's files, and every bad input with its reason.
+samfov_add_test(test_dataset
+  SOURCES test_dataset_roundtrip.cpp test_dataset_bad_input.cpp
+  DEPS samfov::dataset samfov::calibration samfov::perception samfov::model yaml-cpp)
