@@ -8,7 +8,7 @@ Usage:
 For each mode it runs datasets/missions/peg_in_hole_errors_<mode>.yaml (model error, noise and
 calibration error) with --seed 1..N, no video, and writes OUT/campaign.md and OUT/campaign.json:
 one row per seed (success, failure reason, depth reached, peak contact force, retries, tracker
-errors at insert, wall time). --resume keeps finished seeds. With --check K it exits 1 unless at least K seeds of every mode
+errors at insert, the insertion frame's lateral error, wall time). --resume keeps finished seeds. With --check K it exits 1 unless at least K seeds of every mode
 succeeded. Exit 2 on a usage or tool error.
 """
 import argparse
@@ -45,6 +45,7 @@ def summarise(mode, seed, summary_path):
             "peak_contact_force_N": s["peak_contact_force_N"], "retries": s["retries"],
             "box_error_mm": (s["tracker_error_at_insert_m"]["box"] or float("nan")) * 1e3,
             "hole_error_mm": (s["tracker_error_at_insert_m"]["hole"] or float("nan")) * 1e3,
+            "insertion_lateral_error_mm": (s.get("insertion_lateral_error_m") or float("nan")) * 1e3,
             "sim_time_s": s["sim_time_s"], "wall_time_s": s["wall_time_s"],
             "false_hole_frames": s["false_hole_frames"]}
 
@@ -71,16 +72,17 @@ def main():
     with open(os.path.join(args.out, "campaign.json"), "w") as f:
         json.dump(rows, f, indent=2)
     lines = ["| mode | seed | success | depth | peak force [N] | retries | box err [mm] | "
-             "hole err [mm] | false holes | sim [s] | wall [s] | failure |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "hole err [mm] | insertion err [mm] | false holes | sim [s] | wall [s] | failure |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append("| {mode} | {seed} | {ok} | {d} | {f} | {rt} | {be} | {he} | {fh} | {st} | "
+        lines.append("| {mode} | {seed} | {ok} | {d} | {f} | {rt} | {be} | {he} | {ie} | {fh} | {st} | "
                      "{wt} | {why} |".format(
                          mode=r["mode"], seed=r["seed"], ok="yes" if r["success"] else "no",
                          d="%.0f %%" % (100 * r.get("depth_fraction", 0.0)),
                          f="%.1f" % r.get("peak_contact_force_N", float("nan")),
                          rt=r.get("retries", "-"), be="%.1f" % r.get("box_error_mm", float("nan")),
                          he="%.1f" % r.get("hole_error_mm", float("nan")),
+                         ie="%.1f" % r.get("insertion_lateral_error_mm", float("nan")),
                          fh=r.get("false_hole_frames", "-"),
                          st="%.1f" % r.get("sim_time_s", float("nan")),
                          wt="%.0f" % r.get("wall_time_s", float("nan")),

@@ -1,3 +1,4 @@
+#include <glog/logging.h>
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -16,8 +17,12 @@ std::vector<CommandEntry>& commandRegistry() {
 
 int main(int argc, char** argv) {
   using samfov::cli::commandRegistry;
-  CLI::App app{"samfov: hierarchical control, perception and field-of-view optimisation for the "
-               "DLR Suspended Aerial Manipulator (SAM)"};
+  // Ceres reports a solver's termination on glog's ERROR stream even with logging_type SILENT;
+  // samfov checks every Solve's summary itself, so only glog's fatal messages are shown.
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  CLI::App app{
+      "samfov: hierarchical control, perception and field-of-view optimisation for the "
+      "DLR Suspended Aerial Manipulator (SAM)"};
   app.require_subcommand(1);
   std::sort(commandRegistry().begin(), commandRegistry().end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });

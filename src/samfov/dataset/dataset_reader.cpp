@@ -225,17 +225,24 @@ bool readCamera(const fs::path& root, const std::string& name, bool required,
   return true;
 }
 
-void readJoints(const fs::path& root, Reporter& report, Dataset* out) {
-  const fs::path dir = root / "joints";
+/// <root>/<folder>/data.csv of an optional stream; false (reported) when absent.
+bool readOptionalCsv(const fs::path& root, const std::string& folder, const std::string& without,
+                     Reporter& report, RawCsv* csv) {
+  const fs::path dir = root / folder;
   if (!fs::is_directory(dir)) {
-    report.add(IssueReason::kMissingFolder, dir.string(), 0, "no joints/: no joint states");
-    return;
+    report.add(IssueReason::kMissingFolder, dir.string(), 0, "no " + folder + "/: " + without);
+    return false;
   }
-  RawCsv csv;
-  if (!readRawCsv(dir / "data.csv", &csv)) {
+  if (!readRawCsv(dir / "data.csv", csv)) {
     report.add(IssueReason::kMissingCsv, (dir / "data.csv").string(), 0, "cannot open data.csv");
-    return;
+    return false;
   }
+  return true;
+}
+
+void readJoints(const fs::path& root, Reporter& report, Dataset* out) {
+  RawCsv csv;
+  if (!readOptionalCsv(root, "joints", "no joint states", report, &csv)) return;
   const int t_col = findColumn(csv, {kTimestampColumn});
   int q_col[kDof], qd_col[kDof];
   bool have_q = t_col >= 0, have_qd = true;
@@ -345,15 +352,9 @@ bool poseColumnIndices(const RawCsv& csv, const std::string& prefix, std::array<
 
 void readGroundTruth(const fs::path& root, const std::vector<CameraStream>& cameras,
                      Reporter& report, Dataset* out) {
-  const fs::path dir = root / "groundtruth";
-  if (!fs::is_directory(dir)) {
-    report.add(IssueReason::kMissingFolder, dir.string(), 0,
-               "no groundtruth/: no true poses, errors cannot be computed");
-    return;
-  }
   RawCsv csv;
-  if (!readRawCsv(dir / "data.csv", &csv)) {
-    report.add(IssueReason::kMissingCsv, (dir / "data.csv").string(), 0, "cannot open data.csv");
+  if (!readOptionalCsv(root, "groundtruth", "no true poses, errors cannot be computed", report,
+                       &csv)) {
     return;
   }
   const int t_col = findColumn(csv, {kTimestampColumn});

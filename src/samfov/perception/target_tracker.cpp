@@ -303,48 +303,48 @@ TargetEstimate TargetTracker::at(const TargetEstimate& target, std::int64_t now_
 }
 
 TargetEstimate TargetTracker::fused(const Tracks& tracks, std::int64_t now_ns, int exclude) const {
+  // Every track that was not dropped counts, a timed-out one too (its camera stopped seeing a
+  // target that does not move: cam1 once the peg hides the mouth), its covariance grown by the
+  // random walk over its age; the target is tracked while at least one track is in time.
   TargetEstimate out;
   Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
   Eigen::Vector3d information_p = Eigen::Vector3d::Zero();
   double best_trace = std::numeric_limits<double>::infinity();
-  std::int64_t latest_ns = std::numeric_limits<std::int64_t>::min();
-  bool any_lost = false;
+  bool any_included = false, any_lost = false;
   for (std::size_t j = 0; j < tracks.size(); ++j) {
     if (static_cast<int>(j) == exclude) continue;
-    const TargetEstimate e = at(tracks[j].estimate, now_ns);
+    const TargetEstimate& raw = tracks[j].estimate;
+    const TargetEstimate e = at(raw, now_ns);
     out.accepted += e.accepted;
     out.rejected += e.rejected;
     out.rejected_inconsistent += e.rejected_inconsistent;
     out.consecutive_outliers = std::max(out.consecutive_outliers, e.consecutive_outliers);
-    if (e.status == TargetStatus::kUnknown) continue;
-    if (e.status != TargetStatus::kTracking) {
-      any_lost = true;
-      // Nothing tracked: the last estimate stays readable.
-      if (out.status != TargetStatus::kTracking && e.last_update_ns > latest_ns) {
-        latest_ns = e.last_update_ns;
-        out.T_W = e.T_W;
-        out.position_covariance = e.position_covariance;
-        out.last_update_ns = e.last_update_ns;
-      }
-      continue;
-    }
-    const Eigen::Matrix3d C =
-        e.position_covariance + Eigen::Matrix3d::Identity() * systematicVariance(tracks[j].range_m);
+    if (raw.status == TargetStatus::kUnknown) continue;
+    if (e.status != TargetStatus::kTracking) any_lost = true;
+    if (raw.status != TargetStatus::kTracking) continue;  // dropped
+    const double age = std::max(0.0, 1e-9 * static_cast<double>(now_ns - raw.last_update_ns));
+    const Eigen::Matrix3d C = raw.position_covariance +
+                              Eigen::Matrix3d::Identity() * (options_.process_noise_m2_per_s * age +
+                                                             systematicVariance(tracks[j].range_m));
     const Eigen::Matrix3d C_inv = C.inverse();
     information += C_inv;
-    information_p += C_inv * e.T_W.translation();
+    information_p += C_inv * raw.T_W.translation();
     if (C.trace() < best_trace) {
       best_trace = C.trace();
-      out.T_W.linear() = e.T_W.linear();
+      out.T_W.linear() = raw.T_W.linear();
     }
-    out.status = TargetStatus::kTracking;
-    out.confidence = std::max(out.confidence, e.confidence);
-    out.last_update_ns = std::max(out.last_update_ns, e.last_update_ns);
+    any_included = true;
+    out.last_update_ns = std::max(out.last_update_ns, raw.last_update_ns);
+    if (e.status == TargetStatus::kTracking) {
+      out.status = TargetStatus::kTracking;
+      out.confidence = std::max(out.confidence, e.confidence);
+    }
   }
-  if (out.status == TargetStatus::kTracking) {
+  if (any_included) {
     out.position_covariance = information.inverse();
     out.T_W.translation() = out.position_covariance * information_p;
-  } else if (any_lost) {
+  }
+  if (out.status != TargetStatus::kTracking && any_lost) {
     out.status = TargetStatus::kLost;
     out.confidence = 0.0;
   }

@@ -15,7 +15,9 @@
 /// systematic part (extrinsic_*_std, the rotation part growing with the range), so cam1's close
 /// view of the hole dominates cam0's view from 2 m once cam1 sees it. A camera's first
 /// measurement is gated against the other cameras' estimate (widened by the systematic part),
-/// and a track that restarts elsewhere (the target moved) drops the tracks that disagree.
+/// and a track that restarts elsewhere (the target moved) drops the tracks that disagree. A
+/// camera's track that timed out still counts, its covariance grown by the random walk over its
+/// age (cam1 stops seeing the mouth once the peg is over it; the hole has not moved).
 ///
 /// The hole is gated against the box (the same camera's box track when it has one, so that the
 /// calibration error cancels; otherwise the fused box with the systematic part): while it is

@@ -113,7 +113,8 @@ TEST(TargetTracker, FusesBothCamerasAndRejectsOutliers) {
     accepted += r.first == FrameResult::kAccepted;
   }
   EXPECT_EQ(accepted, 20);  // cam0 and cam1 agree through FK and their extrinsics
-  const Eigen::Vector3d before = tracker.box(static_cast<std::int64_t>(0.5e9)).T_W.translation();
+  // Queried at the same time as after the outlier (the fused estimate's weights age).
+  const Eigen::Vector3d before = tracker.box(static_cast<std::int64_t>(0.55e9)).T_W.translation();
 
   CameraFrame outlier = fx.frame(0, 0.55, rng);
   outlier.box.T_C_O.translation() += Eigen::Vector3d(0.10, 0.0, 0.0);
@@ -248,7 +249,7 @@ TEST(TargetTracker, HoleInconsistentWithTheTrackedBoxNeverStartsTheTrack) {
   r = tracker.addFrame(displacedHole(fx, 1, 0.12, rng, Eigen::Vector3d(0.0, 0.006, 0.0)));
   EXPECT_EQ(r.second, FrameResult::kAccepted);
   for (int i = 0; i < 10; ++i) tracker.addFrame(fx.frame(i % 2, 0.14 + 0.02 * i, rng));
-  const TargetEstimate tracked = tracker.hole(static_cast<std::int64_t>(0.32e9));
+  const TargetEstimate tracked = tracker.hole(static_cast<std::int64_t>(0.5e9));
   ASSERT_EQ(tracked.status, TargetStatus::kTracking);
   // More consecutive inconsistent measurements than reinit_after_outliers: never re-initialised.
   for (int i = 0; i < 8; ++i) {
@@ -335,7 +336,7 @@ TEST(TargetTracker, ACloseCameraOutweighsManyFramesOfAFarBiasedOne) {
   T_W_Cc.translation() += 0.25 * T_W_H.linear().col(2);
   close.T_mount_C = framePose(fx.model, fx.data, fx.model.flange_frame).inverse() * T_W_Cc;
   TargetTracker tracker(fx.model, {fx.cam0, close}, fx.scene);
-  for (double t = 0.0; t <= 4.0 + 1e-9; t += 0.002)
+  for (double t = 0.0; t <= 6.0 + 1e-9; t += 0.002)
     tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), q);
   std::mt19937 rng(9);
   std::normal_distribution<double> noise(0.0, 0.0005);
@@ -387,10 +388,18 @@ TEST(TargetTracker, ACloseCameraOutweighsManyFramesOfAFarBiasedOne) {
   EXPECT_NEAR((tracker.hole(t1_ns, 0).T_W.translation() - T_W_H.translation()).norm(),
               bias_W.norm(), 0.001);
   EXPECT_LT((tracker.hole(t1_ns, 1).T_W.translation() - T_W_H.translation()).norm(), 0.001);
+  // The close camera stops seeing the hole (the peg hides it) while cam0 goes on: its timed-out
+  // track still counts, its weight fading with the random walk over its age.
+  for (int i = 0; i < 60; ++i, t += 1.0 / 30.0) tracker.addFrame(measure(0, t, bias_W, true));
+  const std::int64_t t2_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+  EXPECT_EQ(tracker.hole(t2_ns, 1).status, TargetStatus::kLost);
+  EXPECT_EQ(tracker.hole(t2_ns).status, TargetStatus::kTracking);
+  const double stale = (tracker.hole(t2_ns).T_W.translation() - T_W_H.translation()).norm();
+  EXPECT_LT(stale, 0.3 * cam0_only);
   std::printf(
       "[tracker] cam0 biased 10 mm: hole error %.2f mm from cam0 alone, %.2f mm with 10 "
-      "frames of a camera 0.25 m away\n",
-      1e3 * cam0_only, 1e3 * fused);
+      "frames of a camera 0.25 m away, %.2f mm 2 s after that camera stopped\n",
+      1e3 * cam0_only, 1e3 * fused, 1e3 * stale);
 }
 
 // A camera's first measurement far from the other camera's track is an outlier, not a new
