@@ -21,6 +21,9 @@ struct SimOptions {
   std::string gains;
   bool no_plot = false;
   bool quiet = false;
+  std::string record_dir;
+  int record_every = 1;
+  int record_joints_every = 1;
 };
 
 std::string optionalText(const std::optional<double>& value, const char* unit) {
@@ -36,6 +39,9 @@ int runSim(const SimOptions& opt) {
   run.out_dir = opt.out_dir;
   run.urdf_path = opt.urdf;
   run.gains_path = opt.gains;
+  run.record.record.dir = opt.record_dir;
+  run.record.record.image_every = opt.record_every;
+  run.record.record.joint_every = opt.record_joints_every;
   const bool tty = isatty(STDERR_FILENO) != 0;
   bool progress_shown = false;
   if (!opt.quiet) {
@@ -109,6 +115,15 @@ const Registrar registrar("sim", [](CLI::App& app) -> std::function<int()> {
                   "scenario's gains: section applies on top");
   sub->add_flag("--no-plot", opt->no_plot, "skip the matplotlib plots");
   sub->add_flag("--quiet", opt->quiet, "no progress line");
+  sub->add_option("--record", opt->record_dir,
+                  "also render cam0 and cam1 from the truth at 30 Hz and write them, the joints "
+                  "and the truth as a dataset (ASL/EuRoC layout, datasets/README.md)");
+  sub->add_option("--record-every", opt->record_every,
+                  "record (and render) every N-th camera exposure (default 1: every one)")
+      ->check(CLI::Range(1, 1000000));
+  sub->add_option("--record-joints-every", opt->record_joints_every,
+                  "one joints/ row every N control periods (default 1: 1 kHz)")
+      ->check(CLI::Range(1, 1000000));
   return [opt] { return runSim(*opt); };
 });
 

@@ -130,6 +130,13 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     log = std::make_unique<RunLogWriter>(result.log_path, scenario.log_decimation);
   }
 
+  std::unique_ptr<SimCameraRecorder> recorder;
+  if (!options.record.record.dir.empty()) {
+    SimRecordSpec spec = options.record;
+    spec.seed = scenario.noise.seed;  // the images' noise, reproducible with the scenario
+    recorder = std::make_unique<SimCameraRecorder>(spec, truth, dt);
+  }
+
   using Clock = std::chrono::steady_clock;
   const Clock::time_point wall_start = Clock::now();
   Clock::time_point last_progress = wall_start;
@@ -178,6 +185,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     if (log) log->add(sample);
     if (options.on_step) options.on_step(sample);
 
+    if (recorder) recorder->step(k, state, sim);
     robot.advance();
     if (sim.positionLimitActiveMask() != 0) ++position_limit_active_steps;
     if (!sim.healthy()) {
@@ -194,6 +202,12 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
                          std::chrono::duration<double>(now - wall_start).count());
       }
     }
+  }
+  if (recorder) {
+    recorder->close();
+    char rendering[96];
+    std::snprintf(rendering, sizeof(rendering), "; rendering %.1f s", recorder->renderWallS());
+    result.notes.push_back(recordSummary(recorder->recorder()) + rendering);
   }
   const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
   result.summary = metrics.summary(wall_s);

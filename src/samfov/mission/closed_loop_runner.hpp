@@ -10,6 +10,7 @@
 
 #include "samfov/mission/run_metrics.hpp"
 #include "samfov/mission/scenario.hpp"
+#include "samfov/mission/sim_camera_recorder.hpp"
 
 namespace samfov::mission {
 
@@ -27,6 +28,9 @@ struct RunOptions {
   double progress_period_s = 1.0;
   /// Called for every 1 kHz step (tests use it to check identities along the run).
   std::function<void(const StepSample&)> on_step;
+  /// `--record DIR`: cam0 and cam1 rendered from the truth and recorded with the joints and the
+  /// truth as a dataset (sim_camera_recorder.hpp); record.record.dir empty: none.
+  SimRecordSpec record;
 };
 
 struct RunResult {

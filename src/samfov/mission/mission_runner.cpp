@@ -18,6 +18,7 @@
 #include "samfov/fov/fov_config.hpp"
 #include "samfov/fov/yaw_planner.hpp"
 #include "samfov/mission/closed_loop_runner.hpp"
+#include "samfov/mission/loop_recorder.hpp"
 #include "samfov/mission/loop_setup.hpp"
 #include "samfov/mission/mission_video.hpp"
 #include "samfov/mission/run_log.hpp"
@@ -248,6 +249,14 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
                                              mission.camera_rate_hz / mission.video_every);
     }
   }
+  // --record: the images perception gets, the measured joints and the truth (loop_recorder.hpp).
+  std::unique_ptr<LoopRecorder> recorder;
+  if (!options.record.dir.empty()) {
+    recorder = std::make_unique<LoopRecorder>(
+        options.record, std::vector<CameraModel>{rigs[0].belief, rigs[1].belief},
+        std::vector<CameraModel>{rigs[0].truth, rigs[1].truth}, mission.camera_rate_hz, scene,
+        use_imu);
+  }
   const CameraModel external_cam = makePinholeCamera(640, 480, 60.0 * M_PI / 180.0);
   const Eigen::Vector3d eye(1.9, -1.7, 1.5), look(0.3, 0.0, 0.7);
   Eigen::Isometry3d T_W_ext = Eigen::Isometry3d::Identity();
@@ -293,6 +302,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
     state = robot.read();
     tracker.addJointState(t_ns, state.q);
+    if (recorder) recorder->addJointState(t_ns, state);
 
     // Expose both cameras from the true state (mid-exposure is now).
     if (k == next_exposure_step) {
@@ -321,6 +331,10 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         frame.image = std::move(image_pool.back());
         image_pool.pop_back();
         renderer.render(rig.truth, frame.T_W_C_true, q_true, ro, frame.image.get());
+        if (recorder) {
+          recorder->addImage(exposure_index, t_ns, static_cast<std::size_t>(i), *frame.image,
+                             frame.T_W_C_true, sim.platformTilt().roll, sim.platformTilt().pitch);
+        }
         pending.push_back(std::move(frame));
       }
       ++exposure_index;
@@ -587,6 +601,13 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   result.hole_depth_m = scene.hole_depth_m;
   result.yaw_target_changes = planner ? planner->targetChanges() : 0;
   if (video) video->close();
+  if (recorder) {
+    recorder->close();
+    // The recorder ran inside the rendering stage; count it with the log and the video.
+    st.rendering -= recorder->stats().wall_s;
+    st.mission += recorder->stats().wall_s;
+    result.notes.push_back(recordSummary(*recorder));
+  }
   result.wall_time_s = since(wall_start);
 
   if (!options.out_dir.empty()) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "samfov/mission/loop_recorder.hpp"
 #include "samfov/mission/mission_spec.hpp"
 #include "samfov/mission/peg_in_hole.hpp"
 
@@ -24,6 +25,8 @@ struct MissionRunOptions {
   std::string urdf_path;   // overrides the mission's robot
   std::string gains_path;  // controller gains file (default models/controller/default_gains.yaml)
   bool video = true;       // and the mission's `video` key
+  /// `--record DIR`: the run as a dataset (loop_recorder.hpp); record.dir empty: none.
+  RecordSpec record;
   /// Called about once per second of wall time with (sim time, state, wall time).
   std::function<void(double, MissionState, double)> progress;
 };
