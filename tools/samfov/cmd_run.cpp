@@ -29,6 +29,7 @@ struct RunCliOptions {
   std::string record_dir;
   int record_every = 1;
   int record_joints_every = 1;
+  int record_png_level = 1;
 };
 
 int runMissionCli(const RunCliOptions& opt) {
@@ -43,6 +44,7 @@ int runMissionCli(const RunCliOptions& opt) {
   run.record.dir = opt.record_dir;
   run.record.image_every = opt.record_every;
   run.record.joint_every = opt.record_joints_every;
+  run.record.png_compression = opt.record_png_level;
   const bool tty = isatty(STDERR_FILENO) != 0;
   bool progress_shown = false;
   if (!opt.quiet) {
@@ -115,6 +117,10 @@ const Registrar registrar("run", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--record-joints-every", opt->record_joints_every,
                   "one joints/ row every N control periods (default 1: 1 kHz)")
       ->check(CLI::Range(1, 1000000));
+  sub->add_option("--record-png-level", opt->record_png_level,
+                  "PNG compression of the recorded images, 0..9 (default 1; 9 is ~6 % smaller "
+                  "on noisy images and ~5x slower)")
+      ->check(CLI::Range(0, 9));
   return [opt] { return runMissionCli(*opt); };
 });
 

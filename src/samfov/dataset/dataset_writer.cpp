@@ -82,6 +82,12 @@ DatasetWriter::DatasetWriter(const std::string& dir, const std::vector<CameraSen
       throw Error(dir, "camera name '" + name + "': expected a unique, non-empty folder name");
     }
     const fs::path cam_dir = fs::path(dir) / name;
+    // Old images would stay beside the new ones (Kalibr's bag creator takes every PNG it finds).
+    std::error_code ec;
+    if (fs::is_directory(cam_dir / "data", ec) && !fs::is_empty(cam_dir / "data", ec)) {
+      throw Error((cam_dir / "data").string(),
+                  "already holds images: expected a new or empty dataset folder");
+    }
     makeDir(cam_dir / "data");
     writeSensorYaml((cam_dir / "sensor.yaml").string(), sensor);
     camera_csv_.push_back(openCsv(cam_dir / "data.csv"));

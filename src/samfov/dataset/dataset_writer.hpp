@@ -26,7 +26,8 @@ class DatasetWriter {
  public:
   /// Creates `dir` and one folder per camera (named by camera.name, e.g. cam0) with its
   /// sensor.yaml and the header of data.csv. Throws samfov::Error naming the path when a
-  /// folder or file cannot be created, or two cameras share a name.
+  /// folder or file cannot be created, two cameras share a name, or a camera's data/ folder
+  /// already holds files (a new recording never mixes with an old one).
   DatasetWriter(const std::string& dir, const std::vector<CameraSensor>& cameras,
                 const DatasetWriterOptions& options = {});
   ~DatasetWriter();

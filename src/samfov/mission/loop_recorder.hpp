@@ -34,10 +34,12 @@ class DatasetWriter;
 namespace samfov::mission {
 
 struct RecordSpec {
-  std::string dir;          // the dataset folder; empty: no recording
-  int image_every = 1;      // record every N-th exposure (both cameras), N >= 1
-  int joint_every = 1;      // one joints/ row every N control periods, N >= 1
-  int png_compression = 9;  // 0..9 (pixels are the same; 9 is the smallest and slowest)
+  std::string dir;      // the dataset folder; empty: no recording
+  int image_every = 1;  // record every N-th exposure (both cameras), N >= 1
+  int joint_every = 1;  // one joints/ row every N control periods, N >= 1
+  /// 0..9, the pixels are the same. On the loop's noisy images 9 is ~6 % smaller than 1 and
+  /// ~5x slower (cam0 + cam1: ~155 against ~33 ms per exposure on this machine).
+  int png_compression = 1;
 };
 
 /// What a recording wrote and what it cost.

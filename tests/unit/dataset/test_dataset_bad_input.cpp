@@ -68,6 +68,18 @@ TEST(DatasetBadInput, MissingFolderOrCam0CsvIsAnErrorNamingTheFile) {
   EXPECT_NE(e.find("empty file"), std::string::npos) << e;
 }
 
+TEST(DatasetBadInput, WriterRefusesAFolderWithOldImages) {
+  const std::string dir = minimalDataset("rewrite");
+  CameraSensor s;
+  s.camera.name = "cam0";
+  try {
+    DatasetWriter again(dir, {s});
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cam0/data"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DatasetBadInput, MissingCam1JointsAndGroundTruthAreReportedNotThrown) {
   const Dataset ds = loadDataset(minimalDataset("optional"));
   ASSERT_EQ(ds.cameras.size(), 1u);
