@@ -70,9 +70,11 @@ int runMissionCli(const RunCliOptions& opt) {
       "force %.1f N, %d retries\n",
       std::max(0.0, r.inserted_depth_m) * 1e3, r.hole_depth_m * 1e3,
       std::max(0.0, r.max_depth_m) * 1e3, r.peak_contact_force_N, r.retries);
-  std::printf("  tracker error at insert: box %.1f mm, hole %.1f mm; false holes %d of %d frames\n",
-              r.box_error_at_insert_m * 1e3, r.hole_error_at_insert_m * 1e3, r.false_hole_frames,
-              r.camera_frames);
+  std::printf(
+      "  tracker error at insert: box %.1f mm, hole %.1f mm; the insertion's hole frame %.1f mm "
+      "off the true axis; false holes %d of %d frames\n",
+      r.box_error_at_insert_m * 1e3, r.hole_error_at_insert_m * 1e3,
+      r.insertion_lateral_error_m * 1e3, r.false_hole_frames, r.camera_frames);
   const mission::StageTimes& s = r.stages;
   std::printf(
       "  %.1f s simulated in %.1f s wall: physics %.1f, control %.1f, rendering %.1f, "

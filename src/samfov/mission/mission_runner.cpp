@@ -65,6 +65,8 @@ struct PendingFrame {
   std::int64_t exposure_ns = 0;
   std::unique_ptr<RenderResult> image;  // from the pool: buffers are reused frame to frame
   Eigen::Isometry3d T_W_C_true = Eigen::Isometry3d::Identity();
+  /// The IMU's tilt at the exposure (the joint states are interpolated there too).
+  Eigen::Isometry3d tilt_belief = Eigen::Isometry3d::Identity();
 };
 
 /// T_mount_C of the estimator: the truth times an error of the given size about a random axis.
@@ -284,6 +286,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   bool insert_errors_taken = false;
   result.box_error_at_insert_m = std::numeric_limits<double>::quiet_NaN();
   result.hole_error_at_insert_m = std::numeric_limits<double>::quiet_NaN();
+  result.insertion_lateral_error_m = std::numeric_limits<double>::quiet_NaN();
   double contact_force = 0.0, contact_force_z = 0.0;
   const Eigen::Isometry3d T_W_H_true = scene.T_W_H();
   const int peg_body = truth.frames[truth.ee_frame].body;
@@ -316,6 +319,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         frame.exposure_ns = t_ns;
         frame.deliver_step = k + std::lround(rig.spec.latency_s / dt);
         frame.T_W_C_true = T_W_root * cameraPoseInWorld(truth, truth_data, q_true, rig.truth);
+        frame.tilt_belief = believedTilt(state);
         RenderOptions ro = loopRenderOptions();
         ro.supersample = rig.spec.supersample;
         ro.T_W_robot = T_W_root;
@@ -355,7 +359,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
       Eigen::Isometry3d T_W_C_belief;
       std::optional<Eigen::Vector3d> up_C;
       if (tracker.cameraPoseAt(frame.camera, frame.exposure_ns, &T_W_C_belief)) {
-        T_W_C_belief = believedTilt(state) * T_W_C_belief;
+        T_W_C_belief = frame.tilt_belief * T_W_C_belief;
         up_C = T_W_C_belief.linear().transpose() * Eigen::Vector3d::UnitZ();
       }
       rig.hole = detectHole(rig.belief, scene, view, &rig.box, up_C ? &*up_C : nullptr);
@@ -383,7 +387,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         Eigen::Isometry3d T_W_C_arm;
         if (use_imu && state.imu.valid &&
             tracker.cameraPoseAt(frame.camera, frame.exposure_ns, &T_W_C_arm)) {
-          const Eigen::Isometry3d X = T_W_C_arm.inverse() * believedTilt(state) * T_W_C_arm;
+          const Eigen::Isometry3d X = T_W_C_arm.inverse() * frame.tilt_belief * T_W_C_arm;
           cf.box.T_C_O = X * cf.box.T_C_O;
           cf.hole.center_C = X * cf.hole.center_C;
           cf.hole.axis_C = X.linear() * cf.hole.axis_C;
@@ -514,6 +518,9 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
       insert_errors_taken = true;
       result.box_error_at_insert_m = box_error;
       result.hole_error_at_insert_m = hole_error;
+      const Eigen::Vector3d d = task.insertionFrame().translation() - T_W_H_true.translation();
+      const Eigen::Vector3d axis = T_W_H_true.linear().col(2);
+      result.insertion_lateral_error_m = (d - d.dot(axis) * axis).norm();
     }
     for (; events_written < task.events().size(); ++events_written) {
       const MissionEvent& e = task.events()[events_written];
@@ -647,6 +654,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     };
     j["tracker_error_at_insert_m"] = {{"box", num(result.box_error_at_insert_m)},
                                       {"hole", num(result.hole_error_at_insert_m)}};
+    j["insertion_lateral_error_m"] = num(result.insertion_lateral_error_m);
     j["stage_times_s"] = {
         {"physics", st.physics},       {"control", st.control}, {"rendering", st.rendering},
         {"perception", st.perception}, {"fov", st.fov},         {"mission_log_video", st.mission}};

@@ -64,6 +64,9 @@ struct MissionResult {
   /// Tracker's position error against the truth at the start of insert (NaN if never), m.
   double box_error_at_insert_m = 0.0;
   double hole_error_at_insert_m = 0.0;
+  /// The hole frame the first insertion used against the true hole: the mouth's offset across
+  /// the true axis (what the peg must absorb), m (NaN if never inserted).
+  double insertion_lateral_error_m = 0.0;
   std::vector<std::string> notes;
   std::string summary_path;
 };
