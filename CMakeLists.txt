@@ -51,7 +51,7 @@ endfunction()
 # Layers, bottom up (docs/architecture.md, Modules): a module uses only modules listed before it.
 # `render` (the offscreen GL renderer) is split out of `sim` so that perception and calibration
 # tests can render without Bullet, and the simulator without EGL.
-set(SAMFOV_MODULES core model control perception dataset render calibration fov sim mission)
+set(SAMFOV_MODULES core model control perception dataset render calibration fov eval sim mission)
 foreach(module ${SAMFOV_MODULES})
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/samfov/${module}/CMakeLists.txt)
     add_subdirectory(src/samfov/${module})

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "samfov/model/dynamics.hpp"
+#include "samfov/model/platform_tilt.hpp"
 
 namespace samfov::control_internal {
 
@@ -95,13 +96,7 @@ PlatformImu ImuTiltFilter::update(const PlatformImu& measured, double period_s,
 }
 
 Eigen::Isometry3d tiltTransform(const PlatformImu& imu, const Eigen::Vector3d& p_W_S) noexcept {
-  const Eigen::Matrix3d R_W_S = (Eigen::AngleAxisd(imu.roll, Eigen::Vector3d::UnitX()) *
-                                 Eigen::AngleAxisd(imu.pitch, Eigen::Vector3d::UnitY()))
-                                    .toRotationMatrix();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R_W_S;
-  T.translation() = p_W_S - R_W_S * p_W_S;
-  return T;
+  return platformTiltTransform(imu.roll, imu.pitch, p_W_S);
 }
 
 SuspensionFrameInputs inputsInSuspensionFrame(const PlatformGains& gains, const RobotState& state,

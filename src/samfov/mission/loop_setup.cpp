@@ -5,6 +5,7 @@
 
 #include "samfov/control/controller_gains_io.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/model/platform_tilt.hpp"
 
 namespace samfov::mission {
 namespace {
@@ -110,13 +111,7 @@ void matchGainsToTruth(const Scenario& scenario, const BulletSimulator& sim,
 }
 
 Eigen::Isometry3d tiltTransform(double roll, double pitch, const Eigen::Vector3d& p_W_S) {
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
-                                .toRotationMatrix();
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = p_W_S - R * p_W_S;
-  return T;
+  return platformTiltTransform(roll, pitch, p_W_S);
 }
 
 }  // namespace samfov::mission
