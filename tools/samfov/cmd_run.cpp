@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "record_options.hpp"
 #include "samfov/mission/mission_runner.hpp"
 #include "samfov/mission/mission_spec.hpp"
 
@@ -26,10 +27,7 @@ struct RunCliOptions {
   bool no_video = false;
   bool no_plot = false;
   bool quiet = false;
-  std::string record_dir;
-  int record_every = 1;
-  int record_joints_every = 1;
-  int record_png_level = 1;
+  mission::RecordSpec record;
 };
 
 int runMissionCli(const RunCliOptions& opt) {
@@ -41,10 +39,7 @@ int runMissionCli(const RunCliOptions& opt) {
   run.urdf_path = opt.urdf;
   run.gains_path = opt.gains;
   run.video = !opt.no_video;
-  run.record.dir = opt.record_dir;
-  run.record.image_every = opt.record_every;
-  run.record.joint_every = opt.record_joints_every;
-  run.record.png_compression = opt.record_png_level;
+  run.record = opt.record;
   const bool tty = isatty(STDERR_FILENO) != 0;
   bool progress_shown = false;
   if (!opt.quiet) {
@@ -110,19 +105,9 @@ const Registrar registrar("run", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--urdf", opt->urdf, "robot URDF, the truth (default: the mission's)");
   sub->add_option("--gains", opt->gains, "controller gains YAML");
   sub->add_flag("--quiet", opt->quiet, "no progress line");
-  sub->add_option("--record", opt->record_dir,
-                  "also write the run as a dataset (ASL/EuRoC layout, datasets/README.md): "
-                  "cam0/, cam1/, joints/, groundtruth/");
-  sub->add_option("--record-every", opt->record_every,
-                  "record every N-th camera exposure (default 1: every one)")
-      ->check(CLI::Range(1, 1000000));
-  sub->add_option("--record-joints-every", opt->record_joints_every,
-                  "one joints/ row every N control periods (default 1: 1 kHz)")
-      ->check(CLI::Range(1, 1000000));
-  sub->add_option("--record-png-level", opt->record_png_level,
-                  "PNG compression of the recorded images, 0..9 (default 1; 9 is ~6 % smaller "
-                  "on noisy images and ~5x slower)")
-      ->check(CLI::Range(0, 9));
+  addRecordOptions(sub, &opt->record,
+                   "also write the run as a dataset (ASL/EuRoC layout, datasets/README.md): "
+                   "cam0/, cam1/, joints/, groundtruth/");
   return [opt] { return runMissionCli(*opt); };
 });
 

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "record_options.hpp"
 #include "samfov/mission/closed_loop_runner.hpp"
 #include "samfov/mission/scenario.hpp"
 
@@ -21,10 +22,7 @@ struct SimOptions {
   std::string gains;
   bool no_plot = false;
   bool quiet = false;
-  std::string record_dir;
-  int record_every = 1;
-  int record_joints_every = 1;
-  int record_png_level = 1;
+  mission::RecordSpec record;
 };
 
 std::string optionalText(const std::optional<double>& value, const char* unit) {
@@ -40,10 +38,7 @@ int runSim(const SimOptions& opt) {
   run.out_dir = opt.out_dir;
   run.urdf_path = opt.urdf;
   run.gains_path = opt.gains;
-  run.record.record.dir = opt.record_dir;
-  run.record.record.image_every = opt.record_every;
-  run.record.record.joint_every = opt.record_joints_every;
-  run.record.record.png_compression = opt.record_png_level;
+  run.record.record = opt.record;
   const bool tty = isatty(STDERR_FILENO) != 0;
   bool progress_shown = false;
   if (!opt.quiet) {
@@ -117,19 +112,9 @@ const Registrar registrar("sim", [](CLI::App& app) -> std::function<int()> {
                   "scenario's gains: section applies on top");
   sub->add_flag("--no-plot", opt->no_plot, "skip the matplotlib plots");
   sub->add_flag("--quiet", opt->quiet, "no progress line");
-  sub->add_option("--record", opt->record_dir,
-                  "also render cam0 and cam1 from the truth at 30 Hz and write them, the joints "
-                  "and the truth as a dataset (ASL/EuRoC layout, datasets/README.md)");
-  sub->add_option("--record-every", opt->record_every,
-                  "record (and render) every N-th camera exposure (default 1: every one)")
-      ->check(CLI::Range(1, 1000000));
-  sub->add_option("--record-joints-every", opt->record_joints_every,
-                  "one joints/ row every N control periods (default 1: 1 kHz)")
-      ->check(CLI::Range(1, 1000000));
-  sub->add_option("--record-png-level", opt->record_png_level,
-                  "PNG compression of the recorded images, 0..9 (default 1; 9 is ~6 % smaller "
-                  "on noisy images and ~5x slower)")
-      ->check(CLI::Range(0, 9));
+  addRecordOptions(sub, &opt->record,
+                   "also render cam0 and cam1 from the truth at 30 Hz and write them, the joints "
+                   "and the truth as a dataset (ASL/EuRoC layout, datasets/README.md)");
   return [opt] { return runSim(*opt); };
 });
 

@@ -39,7 +39,7 @@ LoopRecorder::LoopRecorder(const RecordSpec& spec, const std::vector<CameraModel
                 "expected an integer >= 1, got " + std::to_string(spec.image_every));
   }
   if (spec.joint_every < 1) {
-    throw Error("record joint_every",
+    throw Error("--record-joints-every",
                 "expected an integer >= 1, got " + std::to_string(spec.joint_every));
   }
   if (believed.size() != truth.size() || believed.size() > 2) {
