@@ -8,7 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
+#include <sstream>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -313,6 +316,86 @@ TEST_F(EvalCli, ShardsMergedEqualOneUnshardedRun) {
                          dir_);
   EXPECT_EQ(twice.exit_code, 1);
   EXPECT_NE(twice.err.find("two of the merged outputs"), std::string::npos) << twice.err;
+}
+
+/// Columns of a CSV file (header '#' stripped) as strings, by name.
+std::vector<std::map<std::string, std::string>> readCsv(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  if (!line.empty() && line[0] == '#') line.erase(0, 1);
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!l.empty() && l.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = split(line);
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < header.size() && i < cells.size(); ++i) row[header[i]] = cells[i];
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+// A recording of the default mission (its first 11 s: search, the yaw turn, approach and align
+// with cam1) evaluated offline: the tracker's errors agree with the ones the mission logged.
+TEST_F(EvalCli, AgreesWithTheMissionsOwnTrackerOnItsRecording) {
+  const std::string mission = (dir_ / "mission.yaml").string();
+  std::ofstream(mission) << "scene: " << SAMFOV_SOURCE_DIR << "/models/scene.yaml\n"
+                         << "mode: torque\ncontroller: hierarchical\n"
+                         << "initial_q_deg: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0]\n"
+                         << "fov: {enabled: true, rate_hz: 10}\ntimeout_s: 11\nseed: 1\n"
+                         << "log_decimation: 10\nvideo: false\n";
+  const fs::path run = dir_ / "run", rec = dir_ / "rec", out = dir_ / "eval";
+  const testing::CliOutcome r =
+      testing::runSamfov("run " + mission + " --out " + run.string() + " --record " + rec.string() +
+                             " --no-plot --quiet",
+                         dir_);
+  ASSERT_EQ(r.exit_code, 3) << r.out << r.err;  // the 11 s timeout, by design
+  const testing::CliOutcome e = testing::runSamfov(
+      "eval " + rec.string() + " --out " + out.string() + " --no-plot --quiet --jobs 2", dir_);
+  ASSERT_EQ(e.exit_code, 0) << e.out << e.err;
+  const auto log = readCsv(run / "log.csv");
+  const auto frames = readCsv(out / "sequences" / "rec" / "frames.csv");
+  std::vector<double> t_log;
+  for (const auto& row : log) t_log.push_back(std::stod(row.at("t [s]")));
+  std::vector<double> d_box, d_hole;
+  for (const auto& f : frames) {
+    // The mission logs the estimate once the frame has arrived (30 ms latency).
+    const double t =
+        1e-9 * static_cast<double>(std::stoll(f.at("timestamp [ns]")) - 1000000000000000000LL) +
+        0.030;
+    const auto it = std::lower_bound(t_log.begin(), t_log.end(), t - 1e-9);
+    if (it == t_log.end()) continue;
+    const auto& row = log[static_cast<std::size_t>(it - t_log.begin())];
+    for (const auto& [eval_col, log_col, out] :
+         {std::tuple{"box_error [m]", "box_error [m]", &d_box},
+          std::tuple{"hole_error [m]", "hole_error [m]", &d_hole}}) {
+      const std::string& a = f.at(eval_col);
+      const std::string& b = row.at(log_col);
+      if (!a.empty() && b != "nan" && !b.empty())
+        out->push_back(std::abs(std::stod(a) - std::stod(b)));
+    }
+  }
+  ASSERT_GT(d_box.size(), 500u);
+  ASSERT_GT(d_hole.size(), 200u);
+  std::sort(d_box.begin(), d_box.end());
+  std::sort(d_hole.begin(), d_hole.end());
+  const double hole_p95 = d_hole[static_cast<std::size_t>(0.95 * (d_hole.size() - 1))];
+  std::printf(
+      "[eval] against the mission's own tracker errors: box |diff| max %.4f mm over %zu "
+      "frames; hole |diff| median %.3f mm, p95 %.3f mm, max %.3f mm over %zu\n",
+      1e3 * d_box.back(), d_box.size(), 1e3 * d_hole[d_hole.size() / 2], 1e3 * hole_p95,
+      1e3 * d_hole.back(), d_hole.size());
+  // Measured on the whole mission: box 0.000 mm; hole median 0.03, p95 0.26, max 0.96 mm (eval
+  // fuses cam1 from the start, the mission from approach on).
+  EXPECT_LT(d_box.back(), 1e-5);
+  EXPECT_LT(hole_p95, 0.001);
 }
 
 }  // namespace
