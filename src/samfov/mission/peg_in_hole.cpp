@@ -27,6 +27,7 @@ Eigen::Matrix3d rotationBetween(const Eigen::Vector3d& a, const Eigen::Vector3d&
 // Depths and offsets below, in the hole frame of the estimate.
 constexpr double kEnteredDepthM = 0.006;  // the peg is inside the mouth beyond this
 constexpr double kLandedHoldS = 0.3;      // force at the limit this long: landed, search
+constexpr double kSinkM = 0.0005;         // spiral: this far below the landing, the peg sinks
 constexpr double kVerifyHoldS = 0.5;
 constexpr double kViewTimeoutS = 20.0;  // fov_adjust: the hole must be seen within this
 
@@ -132,7 +133,14 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
   const Eigen::Vector3d lateral_W = d_W - d_W.dot(z_H) * z_H;
 
   if (!finished() && t >= spec_.timeout_s) {
-    fail(t, fmt("global timeout: %.0f s without completing the mission", spec_.timeout_s));
+    if (succeeded_) {  // verified, retracting: the insertion stands, the tool is held here
+      holdHere(t);
+      enter(MissionState::kDone, t,
+            fmt("global timeout (%.0f s) during retract; the insertion was verified: holding",
+                spec_.timeout_s));
+    } else {
+      fail(t, fmt("global timeout: %.0f s without completing the mission", spec_.timeout_s));
+    }
   }
   bool direct_reference = false;  // insert/verify write the reference themselves
 
@@ -176,7 +184,10 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       // Until the final descent the hole must stay tracked; after it the estimate is frozen
       // (the peg itself hides the mouth from cam1 there).
       const bool frozen = state_ == MissionState::kAlign && descended_;
-      if (!frozen && !tracking(in.hole)) {
+      // Backing off after a failed attempt, the peg still hides the mouth from cam1: the move
+      // goes on, and the hole must be seen again only once it is done.
+      if (backing_off_ && moveDone(t)) backing_off_ = false;
+      if (!frozen && !backing_off_ && !tracking(in.hole)) {
         if (lost_since_ < 0.0) {
           lost_since_ = t;
           holdHere(t);
@@ -285,14 +296,26 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
         spiral_angle_ = 0.0;
         landed_ = true;
         landed_depth_ = depth_;
+        sink_best_ = depth_;
+        sink_progress_at_ = t;
         events_.push_back(
             {t, state_, state_,
              fmt("landed on the rim at believed depth %.1f mm: spiral search", depth_ * 1e3)});
       }
       std::string jam;
       if (spiral_active_) {
+        // Over the opening the peg starts to sink: the spiral waits there (moving on would drag
+        // it out by its edge); if it stalls lower down (tilted on the edge), the search goes on
+        // from that depth.
+        const bool sinking = depth_ > landed_depth_ + kSinkM;
+        if (!sinking || depth_ > sink_best_ + 0.0002) {
+          sink_best_ = depth_;
+          sink_progress_at_ = t;
+        } else if (t - sink_progress_at_ > kLandedHoldS) {
+          landed_depth_ = depth_;
+        }
         const double r = ins.search_pitch_m * spiral_angle_ / (2.0 * M_PI);
-        spiral_angle_ += ins.search_speed_m_s * kDt / std::max(r, 0.0005);
+        if (!sinking) spiral_angle_ += ins.search_speed_m_s * kDt / std::max(r, 0.0005);
         lateral_offset_ = r * Eigen::Vector2d(std::cos(spiral_angle_), std::sin(spiral_angle_));
         progress_at_ = t;
         if (r > ins.search_radius_m) {
@@ -312,6 +335,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
         // Back off to above the hole, where cam1 re-estimates it.
         moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
                0.5 * ins.approach_speed_m_s, t);
+        backing_off_ = true;
         cam1_updates_at_align_ = in.cam1_hole_updates;
         align_confirmed_since_ = -1.0;
         descended_ = false;

@@ -121,6 +121,7 @@ class PegInHoleTask {
   double align_confirmed_since_ = -1.0;
   bool descended_ = false;  // align: the final descent to align_height_m has begun
   bool cam1_confirmed_ = false;
+  bool backing_off_ = false;  // align after a failed insert: the back-off move is under way
   double lost_since_ = -1.0;
   MissionState resume_state_ = MissionState::kApproach;
 
@@ -134,6 +135,8 @@ class PegInHoleTask {
   double landed_depth_ = 0.0;  // believed depth where it did
   bool spiral_active_ = false;
   double spiral_angle_ = 0.0;
+  double sink_best_ = 0.0;         // spiral paused while sinking: deepest depth since the pause
+  double sink_progress_at_ = 0.0;  // ... and when it was reached
   Eigen::Vector2d lateral_offset_ = Eigen::Vector2d::Zero();
   int retries_ = 0;
 };

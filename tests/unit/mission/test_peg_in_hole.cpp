@@ -206,6 +206,45 @@ TEST(PegInHoleTask, LostHoleReacquiredResumes) {
   EXPECT_TRUE(resumed);
 }
 
+// After a failed attempt the tool backs off with the peg still over the mouth, hiding it from
+// cam1: a hole lost then must not stop the back-off (held in the hole, cam1 would never see it
+// again); the lost timeout counts from the end of the move.
+TEST(PegInHoleTask, BackingOffIsNotCutShortByTheHoleTheToolHides) {
+  Harness h;
+  h.spec.insertion.max_retries = 2;
+  h.spec.insertion.search_radius_m = 0.002;
+  h.task = std::make_unique<PegInHoleTask>(h.spec, kK, kDepth, kDiameter, h.world.tip);
+  const Eigen::Vector3d wrong = h.world.p_hole_true + Eigen::Vector3d(0.008, 0.0, 0.0);
+  double until = 0.0;
+  while (h.task->retries() == 0 && !h.task->finished()) h.run(until += 0.1, holePose(wrong));
+  ASSERT_EQ(h.task->state(), MissionState::kAlign);
+  const double retry_t = h.t;
+  // The hole is not seen for 5 s (longer than lost_timeout_s 4 s; the back-off takes ~2.5 s).
+  h.run(retry_t + 5.0, std::nullopt);
+  EXPECT_FALSE(h.task->finished()) << h.task->failureReason();
+  EXPECT_NEAR(h.world.tip.translation().z(), wrong.z() + h.spec.insertion.approach_height_m,
+              1e-3);  // backed off all the way
+  // Seen again: the attempt goes on.
+  h.run(retry_t + 12.0, holePose(wrong));
+  EXPECT_NE(h.task->state(), MissionState::kFailed) << h.task->failureReason();
+}
+
+// The global timeout after a verified insertion (while retracting) keeps the success.
+TEST(PegInHoleTask, GlobalTimeoutWhileRetractingKeepsTheVerifiedInsertion) {
+  Harness probe;
+  while (probe.task->state() != MissionState::kRetract && !probe.task->finished())
+    probe.run(probe.t + 0.01, holePose(probe.world.p_hole_true));
+  ASSERT_EQ(probe.task->state(), MissionState::kRetract);
+  Harness h;
+  h.spec.timeout_s = probe.t + 0.2;
+  h.task = std::make_unique<PegInHoleTask>(h.spec, kK, kDepth, kDiameter, h.world.tip);
+  h.run(60.0, holePose(h.world.p_hole_true));
+  EXPECT_EQ(h.task->state(), MissionState::kDone);
+  EXPECT_TRUE(h.task->succeeded());
+  EXPECT_TRUE(h.task->failureReason().empty()) << h.task->failureReason();
+  EXPECT_NE(h.task->events().back().reason.find("global timeout"), std::string::npos);
+}
+
 TEST(PegInHoleTask, GlobalTimeoutHoldsAndFails) {
   Harness h;
   h.spec.timeout_s = 3.0;
