@@ -18,6 +18,22 @@ std::string num(double v) {
   return s;
 }
 
+/// A YAML scalar for free text: plain when YAML reads it back as the same string, else quoted.
+std::string scalar(const std::string& text) {
+  const bool plain = !text.empty() && text.find(": ") == std::string::npos &&
+                     text.find(" #") == std::string::npos && text.back() != ':' &&
+                     std::string("-?:,[]{}#&*!|>'\"%@`").find(text.front()) == std::string::npos &&
+                     text.front() != ' ' && text.back() != ' ' &&
+                     text.find('\n') == std::string::npos;
+  if (plain) return text;
+  std::string quoted = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') quoted += '\\';
+    quoted += c == '\n' ? ' ' : c;
+  }
+  return quoted + "\"";
+}
+
 std::string matrixBlock(const Eigen::Isometry3d& T) {
   std::ostringstream out;
   out << "  cols: 4\n  rows: 4\n  data: [";
@@ -57,11 +73,11 @@ std::string sensorYamlText(const CameraSensor& sensor) {
   std::ostringstream out;
   out << "# General sensor definitions.\n";
   out << "sensor_type: camera\n";
-  out << "comment: " << (sensor.comment.empty() ? cam.name : sensor.comment) << "\n\n";
+  out << "comment: " << scalar(sensor.comment.empty() ? cam.name : sensor.comment) << "\n\n";
   out << "# Sensor extrinsics wrt. the body-frame.\n";
   out << "T_BS:\n" << matrixBlock(cam.T_mount_C) << "\n";
   out << "# Camera specific definitions.\n";
-  out << "rate_hz: " << num(sensor.rate_hz) << "\n";
+  out << "rate_hz: " << shortestText(sensor.rate_hz) << "\n";  // an integer rate as EuRoC: 20
   out << "resolution: [" << cam.width << ", " << cam.height << "]\n";
   out << "camera_model: pinhole\n";
   out << "intrinsics: [" << num(cam.fx) << ", " << num(cam.fy) << ", " << num(cam.cx) << ", "
@@ -71,8 +87,8 @@ std::string sensorYamlText(const CameraSensor& sensor) {
       << ", " << num(cam.distortion[2]) << ", " << num(cam.distortion[3]) << "]\n\n";
   out << "# samfov (ignored by ASL readers): the camera's name, the body of T_BS (platform or\n"
          "# lwr_flange), OpenCV's k3, and in simulated recordings the true extrinsics.\n";
-  out << "camera_name: " << cam.name << "\n";
-  if (!cam.mount_frame.empty()) out << "mount_frame: " << cam.mount_frame << "\n";
+  out << "camera_name: " << scalar(cam.name) << "\n";
+  if (!cam.mount_frame.empty()) out << "mount_frame: " << scalar(cam.mount_frame) << "\n";
   if (cam.distortion[4] != 0.0) out << "distortion_k3: " << num(cam.distortion[4]) << "\n";
   if (sensor.T_BS_true) out << "T_BS_true:\n" << matrixBlock(*sensor.T_BS_true);
   return out.str();

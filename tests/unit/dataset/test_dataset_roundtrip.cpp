@@ -191,6 +191,18 @@ TEST(DatasetRoundTrip, SensorYamlHasEurocKeysForAnIndependentParser) {
   EXPECT_EQ(y1["mount_frame"].as<std::string>(), "lwr_flange");
 }
 
+TEST(DatasetRoundTrip, SensorYamlCommentWithYamlSyntaxReadsBack) {
+  const std::string dir = test::datasetTempDir("comment");
+  CameraSensor s = sensorOf("cam0.yaml", 30.0);
+  for (const std::string& comment : {std::string("cam0: lab #2, \"left\""),
+                                     std::string("- [x] {y}"), std::string("plain, text")}) {
+    s.comment = comment;
+    writeSensorYaml(dir + "/sensor.yaml", s);
+    EXPECT_EQ(readSensorYaml(dir + "/sensor.yaml", "cam0").comment, comment);
+    EXPECT_EQ(YAML::LoadFile(dir + "/sensor.yaml")["comment"].as<std::string>(), comment);
+  }
+}
+
 TEST(DatasetRoundTrip, CameraCsvIsWhatKalibrBagCreatorExpects) {
   // kalibr_bagcreater takes the stamp from the file name: seconds = all but the last 9 digits,
   // nanoseconds = the last 9, and sorts the names as strings.

@@ -12,7 +12,7 @@ T_BS:
          0.0, 0.0, 0.0, 1.0]
 
 # Camera specific definitions.
-rate_hz: 2.0
+rate_hz: 2
 resolution: [1280, 960]
 camera_model: pinhole
 intrinsics: [914.014724314953, 914.014724314953, 639.5, 479.5] #fu, fv, cu, cv

@@ -12,7 +12,7 @@ T_BS:
          0.0, 0.0, 0.0, 1.0]
 
 # Camera specific definitions.
-rate_hz: 2.0
+rate_hz: 2
 resolution: [640, 480]
 camera_model: pinhole
 intrinsics: [554.256258422041, 554.256258422041, 319.5, 239.5] #fu, fv, cu, cv
