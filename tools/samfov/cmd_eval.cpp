@@ -167,6 +167,10 @@ int evalCli(const EvalCliOptions& opt) {
 
   Progress progress(total_frames, opt.quiet);
   const std::string seq_root = opt.out_dir + "/sequences";
+  // Made even when this shard has no sequence, so that its (empty) output merges.
+  std::error_code ec;
+  fs::create_directories(seq_root, ec);
+  if (ec) throw Error(seq_root, "cannot create the folder: " + ec.message());
   std::atomic<std::size_t> next{0};
   std::mutex error_mutex;
   std::vector<std::string> errors;
@@ -220,6 +224,9 @@ int evalCli(const EvalCliOptions& opt) {
 int mergeCli(const EvalCliOptions& opt) {
   std::vector<eval::SequenceResult> sequences;
   const std::string seq_root = opt.out_dir + "/sequences";
+  std::error_code ec;
+  fs::create_directories(seq_root, ec);
+  if (ec) throw Error(seq_root, "cannot create the folder: " + ec.message());
   std::vector<std::string> seen;
   for (const std::string& dir : opt.merge_dirs) {
     const fs::path root = fs::path(dir) / "sequences";

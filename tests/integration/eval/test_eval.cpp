@@ -297,10 +297,14 @@ TEST_F(EvalCli, ShardsMergedEqualOneUnshardedRun) {
   EXPECT_TRUE(fs::exists(dir_ / "s1" / "sequences" / "a"));
   EXPECT_TRUE(fs::exists(dir_ / "s1" / "sequences" / "c"));
   EXPECT_TRUE(fs::exists(dir_ / "s2" / "sequences" / "b"));
-  const testing::CliOutcome m =
-      testing::runSamfov("eval merge " + (dir_ / "s1").string() + " " + (dir_ / "s2").string() +
-                             " --out " + (dir_ / "m").string() + " --no-plot",
-                         dir_);
+  // A shard with nothing to do (4 of 4, of three sequences) still writes an output that merges.
+  const testing::CliOutcome empty = testing::runSamfov(
+      "eval " + sequences + " --shard 4/4 --out " + (dir_ / "s4").string() + common, dir_);
+  ASSERT_EQ(empty.exit_code, 0) << empty.out << empty.err;
+  const testing::CliOutcome m = testing::runSamfov(
+      "eval merge " + (dir_ / "s1").string() + " " + (dir_ / "s2").string() + " " +
+          (dir_ / "s4").string() + " --out " + (dir_ / "m").string() + " --no-plot",
+      dir_);
   ASSERT_EQ(m.exit_code, 0) << m.out << m.err;
   for (const char* f :
        {"summary.json", "report.md", "sequences/a/frames.csv", "sequences/b/frames.csv",
