@@ -3,29 +3,19 @@
 // folder and exits 3.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "common/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using samfov::testing::slurp;
+using Outcome = samfov::testing::CliOutcome;
 
 class RunCli : public ::testing::Test {
  protected:
@@ -36,17 +26,7 @@ class RunCli : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
-  Outcome run(const std::string& args) {
-    const std::string command = std::string(SAMFOV_BINARY_DIR) + "/bin/samfov run " + args +
-                                " > " + (dir_ / "out.txt").string() + " 2> " +
-                                (dir_ / "err.txt").string();
-    const int status = std::system(command.c_str());
-    Outcome o;
-    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.out = slurp(dir_ / "out.txt");
-    o.err = slurp(dir_ / "err.txt");
-    return o;
-  }
+  Outcome run(const std::string& args) { return samfov::testing::runSamfov("run " + args, dir_); }
   std::string write(const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
     std::ofstream(p) << text;

@@ -2,42 +2,23 @@
 // files give one clear error line and a non-zero exit.
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "common/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using samfov::testing::slurp;
+using Outcome = samfov::testing::CliOutcome;
 
 Outcome runSim(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt";
-  const fs::path err = dir / "stderr.txt";
-  const std::string command = std::string(SAMFOV_BINARY_DIR) + "/bin/samfov sim " + args + " > " +
-                              out.string() + " 2> " + err.string();
-  const int status = std::system(command.c_str());
-  Outcome o;
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  o.out = slurp(out);
-  o.err = slurp(err);
-  return o;
+  return samfov::testing::runSamfov("sim " + args, dir);
 }
 
 class SimCli : public ::testing::Test {
