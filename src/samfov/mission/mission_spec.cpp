@@ -100,7 +100,7 @@ MissionSpec parseMission(const yaml::Node& root) {
     const yaml::Node n = root["insertion"];
     n.requireOnlyKeys({"approach_height_m", "align_height_m", "approach_speed_m_s",
                        "insert_speed_m_s", "max_force_N", "depth_fraction", "align_settle_s",
-                       "search_radius_m", "search_pitch_m", "search_speed_m_s", "search_force_N",
+                       "search_radius_m", "search_pitch_m", "search_speed_m_s", "search_lift_m",
                        "jam_timeout_s", "max_retries", "retract_height_m"});
     InsertionSpec& s = m.insertion;
     s.approach_height_m = inRange(n, "approach_height_m", s.approach_height_m, 0.02, 0.5);
@@ -116,7 +116,7 @@ MissionSpec parseMission(const yaml::Node& root) {
     s.search_radius_m = inRange(n, "search_radius_m", s.search_radius_m, 0.0, 0.03);
     s.search_pitch_m = inRange(n, "search_pitch_m", s.search_pitch_m, 1e-4, 0.01);
     s.search_speed_m_s = inRange(n, "search_speed_m_s", s.search_speed_m_s, 1e-4, 0.05);
-    s.search_force_N = inRange(n, "search_force_N", s.search_force_N, 0.1, 100.0);
+    s.search_lift_m = inRange(n, "search_lift_m", s.search_lift_m, 1e-4, 0.02);
     s.jam_timeout_s = positive(n, "jam_timeout_s", s.jam_timeout_s);
     if (n.has("max_retries")) {
       s.max_retries = n["max_retries"].asInt();

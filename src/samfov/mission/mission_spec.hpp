@@ -41,17 +41,20 @@ struct InsertionSpec {
   double approach_height_m = 0.08;  // tool tip above the mouth in `approach`
   double align_height_m = 0.015;    // ... in `align`, where cam1 refines the hole
   double approach_speed_m_s = 0.06;
-  double insert_speed_m_s = 0.01;   // descent rate of the reference during `insert`
-  double max_force_N = 12.0;        // axial force limit (from the impedance: K_P times offset)
-  double depth_fraction = 0.9;      // `verify` needs this fraction of the hole's depth
-  double align_settle_s = 0.5;      // cam1 must confirm the hole this long in `align`
-  double search_radius_m = 0.004;   // spiral search on the rim: largest radius
-  double search_pitch_m = 0.001;    // spiral: radius gained per turn
-  double search_speed_m_s = 0.004;  // spiral: tangential speed
-  double search_force_N = 3.0;      // spiral: axial force while searching (friction allows it)
-  double jam_timeout_s = 6.0;       // no depth progress for this long in `insert`: a jam
-  int max_retries = 3;              // jams retried (back off, re-estimate) before giving up
-  double retract_height_m = 0.08;   // tip above the mouth after `verify`
+  double insert_speed_m_s = 0.01;  // descent rate of the reference during `insert`
+  double max_force_N = 12.0;       // axial force limit (from the impedance: K_P times offset)
+  double depth_fraction = 0.9;     // `verify` needs this fraction of the hole's depth
+  double align_settle_s = 0.5;     // cam1 must confirm the hole this long in `align`
+  /// The rim search (a landing on the rim): probes on rings every search_pitch_m out to
+  /// search_radius_m, each at most search_pitch_m from the next; between probes the peg is
+  /// lifted search_lift_m off the surface and moved at search_speed_m_s.
+  double search_radius_m = 0.004;
+  double search_pitch_m = 0.002;
+  double search_speed_m_s = 0.01;
+  double search_lift_m = 0.0015;
+  double jam_timeout_s = 6.0;      // no depth progress for this long in `insert`: a jam
+  int max_retries = 3;             // jams retried (back off, re-estimate) before giving up
+  double retract_height_m = 0.08;  // tip above the mouth after `verify`
 };
 
 struct MissionSpec {

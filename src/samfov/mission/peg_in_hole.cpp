@@ -27,9 +27,27 @@ Eigen::Matrix3d rotationBetween(const Eigen::Vector3d& a, const Eigen::Vector3d&
 // Depths and offsets below, in the hole frame of the estimate.
 constexpr double kEnteredDepthM = 0.006;  // the peg is inside the mouth beyond this
 constexpr double kLandedHoldS = 0.3;      // force at the limit this long: landed, search
-constexpr double kSinkM = 0.0005;         // spiral: this far below the landing, the peg sinks
+constexpr double kProbeTimeoutS = 3.0;    // a probe that neither stalls nor enters: next one
 constexpr double kVerifyHoldS = 0.5;
 constexpr double kViewTimeoutS = 20.0;  // fov_adjust: the hole must be seen within this
+
+/// The probe points of the rim search, in the hole frame's xy: rings every `pitch` out to
+/// `radius`, each with points at most `pitch` apart (the centre, where the peg landed, is not
+/// probed again). The peg enters when within its radial clearance of the axis, so a pitch below
+/// the clearance times sqrt(2) leaves no gap.
+std::vector<Eigen::Vector2d> probePoints(double radius, double pitch) {
+  std::vector<Eigen::Vector2d> points;
+  for (int ring = 1; ring * pitch <= radius + 1e-12; ++ring) {
+    const double r = ring * pitch;
+    const int n = std::max(6, static_cast<int>(std::ceil(2.0 * M_PI * r / pitch)));
+    const double phase = (ring % 2) * M_PI / n;  // rings staggered
+    for (int i = 0; i < n; ++i) {
+      const double a = phase + 2.0 * M_PI * i / n;
+      points.emplace_back(r * std::cos(a), r * std::sin(a));
+    }
+  }
+  return points;
+}
 
 }  // namespace
 
@@ -248,8 +266,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       best_depth_ = depth_;
       progress_at_ = t;
       landed_ = false;
-      spiral_active_ = false;
-      spiral_angle_ = 0.0;
+      search_active_ = false;
       lateral_offset_.setZero();
       enter(MissionState::kInsert, t, fmt("tip %.2f mm from the hole axis", lateral * 1e3));
       break;
@@ -257,11 +274,19 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
 
     case MissionState::kInsert: {
       direct_reference = true;
-      // Searching, press lightly: the friction then lets the tip follow the spiral.
-      const double force_lead = (spiral_active_ ? ins.search_force_N : ins.max_force_N) / K_axial_;
+      const double force_lead = ins.max_force_N / K_axial_;
       const double target_depth = hole_depth_ + 0.003;  // push lightly on the bottom
-      ref_depth_ =
-          std::min({ref_depth_ + ins.insert_speed_m_s * kDt, depth_ + force_lead, target_depth});
+      const double lifted = landed_depth_ - ins.search_lift_m;
+      if (search_active_ && probe_phase_ != ProbePhase::kDescend) {
+        // Between probes the peg is lifted off the surface: moving it while it presses would
+        // only drag it (friction held the tip while a dragged spiral swept its reference).
+        ref_depth_ = std::max(ref_depth_ - ins.insert_speed_m_s * kDt, lifted);
+      } else {
+        // A probe descends at twice the insertion rate: it has only the lift to cover before
+        // it stalls or sinks.
+        const double rate = (search_active_ ? 2.0 : 1.0) * ins.insert_speed_m_s;
+        ref_depth_ = std::min({ref_depth_ + rate * kDt, depth_ + force_lead, target_depth});
+      }
       axial_force_ = K_axial_ * std::max(0.0, ref_depth_ - depth_);
       const bool at_limit = ref_depth_ - depth_ > 0.8 * ins.max_force_N / K_axial_;
       if (depth_ > best_depth_ + 0.001) {
@@ -283,44 +308,72 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
       const Eigen::Vector3d lat_H = T_W_H_.linear().transpose() * lateral_W;
       const double entered_below = landed_ ? landed_depth_ + kEnteredDepthM : kEnteredDepthM;
       if (depth_ > entered_below) {
-        if (spiral_active_) {
+        if (search_active_) {
           events_.push_back({t, state_, state_,
-                             fmt("the peg entered the hole at %.1f mm from the estimate",
-                                 lateral_offset_.norm() * 1e3)});
-          spiral_active_ = false;
+                             fmt("the peg entered the hole at probe %.0f, %.1f mm from the "
+                                 "estimate",
+                                 static_cast<double>(probe_ + 1), lateral_offset_.norm() * 1e3)});
+          search_active_ = false;
         }
         lateral_offset_ = lat_H.head<2>();
-      } else if (!spiral_active_ && at_limit && t - progress_at_ > kLandedHoldS &&
+      } else if (!search_active_ && at_limit && t - progress_at_ > kLandedHoldS &&
                  depth_ < 0.5 * hole_depth_ && ins.search_radius_m > 0.0) {
-        spiral_active_ = true;
-        spiral_angle_ = 0.0;
+        search_active_ = true;
         landed_ = true;
         landed_depth_ = depth_;
-        sink_best_ = depth_;
-        sink_progress_at_ = t;
-        events_.push_back(
-            {t, state_, state_,
-             fmt("landed on the rim at believed depth %.1f mm: spiral search", depth_ * 1e3)});
+        probes_ = probePoints(ins.search_radius_m, ins.search_pitch_m);
+        probe_ = 0;
+        probe_phase_ = ProbePhase::kLift;
+        probe_phase_start_ = t;
+        ref_depth_ = std::min(ref_depth_, depth_);  // release the push at once
+        events_.push_back({t, state_, state_,
+                           fmt("landed on the rim at believed depth %.1f mm: probing %.0f points",
+                               depth_ * 1e3, static_cast<double>(probes_.size()))});
       }
       std::string jam;
-      if (spiral_active_) {
-        // Over the opening the peg starts to sink: the spiral waits there (moving on would drag
-        // it out by its edge); if it stalls lower down (tilted on the edge), the search goes on
-        // from that depth.
-        const bool sinking = depth_ > landed_depth_ + kSinkM;
-        if (!sinking || depth_ > sink_best_ + 0.0002) {
-          sink_best_ = depth_;
-          sink_progress_at_ = t;
-        } else if (t - sink_progress_at_ > kLandedHoldS) {
-          landed_depth_ = depth_;
+      if (search_active_) {
+        // Probe by probe: lift, move to the next point, descend until the peg stalls on the
+        // surface (a miss: the next point) or sinks into the mouth (entered, above).
+        switch (probe_phase_) {
+          case ProbePhase::kLift:
+            if (depth_ < landed_depth_ - 0.5 * ins.search_lift_m || t - probe_phase_start_ > 1.0) {
+              probe_phase_ = ProbePhase::kMove;
+              probe_phase_start_ = t;
+            }
+            break;
+          case ProbePhase::kMove: {
+            const Eigen::Vector2d d = probes_[probe_] - lateral_offset_;
+            const double step = ins.search_speed_m_s * kDt;
+            if (d.norm() <= step) {
+              lateral_offset_ = probes_[probe_];
+              probe_phase_ = ProbePhase::kDescend;
+              probe_phase_start_ = t;
+              probe_best_ = depth_;
+              probe_progress_at_ = t;
+            } else {
+              lateral_offset_ += step * d.normalized();
+            }
+            break;
+          }
+          case ProbePhase::kDescend:
+            if (depth_ > probe_best_ + 0.0002) {
+              probe_best_ = depth_;
+              probe_progress_at_ = t;
+            }
+            if ((at_limit && t - probe_progress_at_ > kLandedHoldS) ||
+                t - probe_phase_start_ > kProbeTimeoutS) {
+              if (++probe_ >= probes_.size()) {
+                jam = fmt("probing exhausted: %.0f points up to %.1f mm without entering",
+                          static_cast<double>(probes_.size()), ins.search_radius_m * 1e3);
+              } else {
+                probe_phase_ = ProbePhase::kLift;
+                probe_phase_start_ = t;
+                ref_depth_ = std::min(ref_depth_, depth_);  // release the push at once
+              }
+            }
+            break;
         }
-        const double r = ins.search_pitch_m * spiral_angle_ / (2.0 * M_PI);
-        if (!sinking) spiral_angle_ += ins.search_speed_m_s * kDt / std::max(r, 0.0005);
-        lateral_offset_ = r * Eigen::Vector2d(std::cos(spiral_angle_), std::sin(spiral_angle_));
         progress_at_ = t;
-        if (r > ins.search_radius_m) {
-          jam = fmt("spiral search exhausted at %.1f mm without entering", r * 1e3);
-        }
       } else if (t - progress_at_ > ins.jam_timeout_s) {
         jam = fmt("jam: no depth progress for %.1f s at %.1f mm", t - progress_at_, depth_ * 1e3);
       }
@@ -331,7 +384,7 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
           direct_reference = false;
           break;
         }
-        spiral_active_ = false;
+        search_active_ = false;
         // Back off to above the hole, where cam1 re-estimates it.
         moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
                0.5 * ins.approach_speed_m_s, t);

@@ -10,7 +10,7 @@
 ///
 /// Failures: a target lost in approach/align holds the tool and waits (the FoV optimizer keeps
 /// re-planning the view) for lost_timeout_s, then resumes or fails; a jam in insert (no depth
-/// progress for jam_timeout_s, or the spiral search exhausted) backs off to align, re-estimates
+/// progress for jam_timeout_s, or the rim search exhausted) backs off to align, re-estimates
 /// and retries at most max_retries times; the global timeout holds the tool where it is and fails.
 
 #include <string>
@@ -82,7 +82,7 @@ class PegInHoleTask {
   /// Axial force the impedance applies (K times the reference's lead), N.
   double axialForceEstimate() const { return axial_force_; }
   int retries() const { return retries_; }
-  bool searching() const { return spiral_active_; }
+  bool searching() const { return search_active_; }
   /// The hole frame the insertion uses (frozen at the start of insert).
   const Eigen::Isometry3d& insertionFrame() const { return T_W_H_; }
 
@@ -133,10 +133,15 @@ class PegInHoleTask {
   double progress_at_ = 0.0;
   bool landed_ = false;        // the peg stalled on the surface in this insert attempt
   double landed_depth_ = 0.0;  // believed depth where it did
-  bool spiral_active_ = false;
-  double spiral_angle_ = 0.0;
-  double sink_best_ = 0.0;         // spiral paused while sinking: deepest depth since the pause
-  double sink_progress_at_ = 0.0;  // ... and when it was reached
+  // The rim search: probe points in H's xy, the one under way and its phase.
+  enum class ProbePhase { kLift, kMove, kDescend };
+  bool search_active_ = false;
+  std::vector<Eigen::Vector2d> probes_;
+  std::size_t probe_ = 0;
+  ProbePhase probe_phase_ = ProbePhase::kLift;
+  double probe_phase_start_ = 0.0;
+  double probe_best_ = 0.0;         // deepest believed depth in this probe's descent
+  double probe_progress_at_ = 0.0;  // ... and when it was reached
   Eigen::Vector2d lateral_offset_ = Eigen::Vector2d::Zero();
   int retries_ = 0;
 };

@@ -123,19 +123,22 @@ TEST(PegInHoleTask, HoleNeverSeenFailsWithAReason) {
   EXPECT_FALSE(h.task->succeeded());
 }
 
-TEST(PegInHoleTask, RimLandingStartsTheSpiralAndFindsTheHole) {
+TEST(PegInHoleTask, RimLandingStartsTheProbingAndFindsTheHole) {
   Harness h;
-  // The estimate is 2 mm off the true axis; the peg enters only within 0.8 mm of it.
+  // The estimate is 2 mm off the true axis; the peg enters only within 0.8 mm of it (probes
+  // every 1 mm then cover it).
   h.world.opening_radius = 0.0008;
+  h.spec.insertion.search_pitch_m = 0.001;
+  h.task = std::make_unique<PegInHoleTask>(h.spec, kK, kDepth, kDiameter, h.world.tip);
   const Eigen::Vector3d wrong = h.world.p_hole_true + Eigen::Vector3d(0.002, 0.0, 0.0);
   h.run(60.0, holePose(wrong));
   ASSERT_EQ(h.task->state(), MissionState::kDone) << h.task->failureReason();
-  bool spiral = false, entered = false;
+  bool probing = false, entered = false;
   for (const MissionEvent& e : h.task->events()) {
-    spiral |= e.reason.find("spiral") != std::string::npos;
+    probing |= e.reason.find("probing") != std::string::npos;
     entered |= e.reason.find("entered the hole") != std::string::npos;
   }
-  EXPECT_TRUE(spiral);
+  EXPECT_TRUE(probing);
   EXPECT_TRUE(entered);
 }
 
@@ -147,6 +150,8 @@ TEST(PegInHoleTask, RimLandingIsFoundWhateverTheEstimatesDepthError) {
     SCOPED_TRACE(dz);
     Harness h;
     h.world.opening_radius = 0.0008;
+    h.spec.insertion.search_pitch_m = 0.001;
+    h.task = std::make_unique<PegInHoleTask>(h.spec, kK, kDepth, kDiameter, h.world.tip);
     const Eigen::Vector3d wrong = h.world.p_hole_true + Eigen::Vector3d(0.002, 0.0, dz);
     h.run(60.0, holePose(wrong));
     ASSERT_EQ(h.task->state(), MissionState::kDone) << h.task->failureReason();
@@ -158,10 +163,11 @@ TEST(PegInHoleTask, UnreachableHoleJamsRetriesAndFails) {
   Harness h;
   h.spec.insertion.max_retries = 2;
   h.spec.insertion.search_radius_m = 0.002;
+  h.spec.timeout_s = 120.0;
   h.task = std::make_unique<PegInHoleTask>(h.spec, kK, kDepth, kDiameter, h.world.tip);
-  // The estimate is 8 mm off: beyond the spiral's reach.
+  // The estimate is 8 mm off: beyond the probes' reach.
   const Eigen::Vector3d wrong = h.world.p_hole_true + Eigen::Vector3d(0.008, 0.0, 0.0);
-  h.run(60.0, holePose(wrong));
+  h.run(120.0, holePose(wrong));
   ASSERT_EQ(h.task->state(), MissionState::kFailed);
   EXPECT_EQ(h.task->retries(), 3);
   int back_offs = 0;
@@ -169,9 +175,11 @@ TEST(PegInHoleTask, UnreachableHoleJamsRetriesAndFails) {
     if (e.from == MissionState::kInsert && e.to == MissionState::kAlign) ++back_offs;
   }
   EXPECT_EQ(back_offs, 2);
-  EXPECT_NE(h.task->failureReason().find("spiral"), std::string::npos) << h.task->failureReason();
+  EXPECT_NE(h.task->failureReason().find("probing"), std::string::npos) << h.task->failureReason();
   // The force never exceeded the limit: the reference leads the blocked tip by at most F/K.
   EXPECT_LE(h.task->axialForceEstimate(), h.spec.insertion.max_force_N + 1e-9);
+  for (const MissionEvent& e : h.task->events())
+    std::printf("%7.3f %s -> %s: %s\n", e.t, toString(e.from), toString(e.to), e.reason.c_str());
 }
 
 TEST(PegInHoleTask, LostHoleHoldsTheToolThenGivesUp) {
