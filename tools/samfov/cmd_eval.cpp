@@ -26,6 +26,7 @@
 #include "samfov/mission/closed_loop_runner.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
+#include "samfov/perception/default_camera_path.hpp"
 
 namespace samfov::cli {
 namespace {
@@ -131,8 +132,7 @@ int evalCli(const EvalCliOptions& opt) {
   // Fallback camera files (a camera whose sensor.yaml is missing or names no mount).
   std::vector<CameraModel> cameras;
   std::vector<std::string> camera_files = opt.cameras;
-  if (camera_files.empty())
-    camera_files = {modelsDir() + "/../calib/cam0.yaml", modelsDir() + "/../calib/cam1.yaml"};
+  if (camera_files.empty()) camera_files = {defaultCameraPath("cam0"), defaultCameraPath("cam1")};
   for (std::size_t i = 0; i < camera_files.size(); ++i) {
     CameraModel cam = loadCameraCalibration(camera_files[i]);
     if (cam.name.empty()) cam.name = "cam" + std::to_string(i);

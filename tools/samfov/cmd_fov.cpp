@@ -24,6 +24,7 @@
 #include "samfov/perception/box_pose.hpp"
 #include "samfov/perception/camera_io.hpp"
 #include "samfov/perception/camera_mount.hpp"
+#include "samfov/perception/default_camera_path.hpp"
 #include "samfov/perception/hole_detector.hpp"
 #include "samfov/render/scene_renderer.hpp"
 
@@ -232,7 +233,7 @@ int runFov(const FovCliOptions& opt) {
     }
   }
   const Scene scene = loadScene(opt.scene.empty() ? defaultScenePath() : opt.scene);
-  const std::string calib = opt.calib.empty() ? modelsDir() + "/../calib/cam0.yaml" : opt.calib;
+  const std::string calib = opt.calib.empty() ? defaultCameraPath("cam0") : opt.calib;
   const CameraModel cam = loadCameraCalibration(calib);
   if (cam.mount_frame.empty()) {
     throw Error(calib, "T_B_C: missing (cam0's extrinsics on the platform are needed)");

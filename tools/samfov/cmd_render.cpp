@@ -14,6 +14,7 @@
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
 #include "samfov/perception/camera_mount.hpp"
+#include "samfov/perception/default_camera_path.hpp"
 #include "samfov/render/image_files.hpp"
 #include "samfov/render/scene_renderer.hpp"
 
@@ -82,8 +83,7 @@ int runRender(const RenderCliOptions& opt) {
 
   const RobotModel model = loadUrdf(opt.urdf.empty() ? defaultUrdfPath() : opt.urdf);
   const Scene scene = loadScene(opt.scene.empty() ? defaultScenePath() : opt.scene);
-  const std::string calib =
-      opt.calib.empty() ? modelsDir() + "/../calib/" + opt.camera + ".yaml" : opt.calib;
+  const std::string calib = opt.calib.empty() ? defaultCameraPath(opt.camera) : opt.calib;
   CameraModel cam = loadCameraCalibration(calib);
   const std::string expected_mount = opt.camera == "cam0" ? "platform" : "lwr_flange";
   if (!cam.mount_frame.empty() && cam.mount_frame != expected_mount) {

@@ -5,6 +5,7 @@
 #include "samfov/core/error.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
+#include "samfov/perception/default_camera_path.hpp"
 
 namespace samfov::mission {
 namespace {
@@ -73,8 +74,8 @@ MissionSpec parseMission(const yaml::Node& root) {
   parseScenarioKeys(root, m.robot);
   m.description = m.robot.description;
   m.scene_path = root.has("scene") ? existingPath(root, "scene") : defaultScenePath();
-  m.cam0.calibration_path = modelsDir() + "/../calib/cam0.yaml";
-  m.cam1.calibration_path = modelsDir() + "/../calib/cam1.yaml";
+  m.cam0.calibration_path = defaultCameraPath("cam0");
+  m.cam1.calibration_path = defaultCameraPath("cam1");
   if (root.has("cameras")) {
     const yaml::Node cams = root["cameras"];
     if (!cams.isMap()) cams.fail("expected a map with cam0 and/or cam1");

@@ -8,6 +8,7 @@
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
 #include "samfov/perception/camera_mount.hpp"
+#include "samfov/perception/default_camera_path.hpp"
 #include "samfov/render/scene_renderer.hpp"
 
 namespace samfov::mission {
@@ -23,7 +24,7 @@ SimCameraRecorder::SimCameraRecorder(const SimRecordSpec& spec, const RobotModel
   sensors_ = {spec.cam0, spec.cam1};
   for (std::size_t i = 0; i < 2; ++i) {
     std::string& path = sensors_[i].calibration_path;
-    if (path.empty()) path = modelsDir() + (i == 0 ? "/../calib/cam0.yaml" : "/../calib/cam1.yaml");
+    if (path.empty()) path = defaultCameraPath(i == 0 ? "cam0" : "cam1");
     CameraModel cam = loadCameraCalibration(path);
     if (cam.mount_frame.empty()) cam.mount_frame = i == 0 ? "platform" : "lwr_flange";
     cameraMountFrame(truth, cam);  // throws on an unknown mount
