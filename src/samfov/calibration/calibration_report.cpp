@@ -1,5 +1,6 @@
 #include "samfov/calibration/calibration_report.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -28,6 +29,10 @@ std::string baseName(const std::string& path) { return fs::path(path).filename()
 /// FileStorage APPEND would start a second YAML document.)
 cv::FileStorage openCalibrationFile(const std::string& path, const CameraModel& cam,
                                     bool with_extrinsics) {
+  // The folder of --out is made as --report's is (e.g. runs/visp/cam.yaml on a fresh clone).
+  const fs::path parent = fs::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) fs::create_directories(parent, ec);
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
@@ -79,36 +84,434 @@ void writePng(const std::string& path, const cv::Mat& image) {
   if (!ok) throw Error(path, "cannot write the image");
 }
 
+std::string num(double v, int precision = 4) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(precision) << v;
+  return out.str();
+}
+
+// ---- Report plots -------------------------------------------------------------------------------
+// The sensor rectangle is drawn 1:1 (one canvas pixel per image pixel) inside margins that hold
+// the title, the axes and, on the right, a legend naming every colour and marker.
+
+/// How a view's points are drawn. Red is kept for the two problem marks.
+enum class ViewMark {
+  kUsed,     // filled dots in the view's colour
+  kFlagged,  // red crosses: an outlier view that the solve still used
+  kDropped,  // red open circles: detected but left out of the solve
+};
+
+struct PlotView {
+  std::string name;
+  std::string status;  // the result's ("ok", "outlier", "dropped", ...)
+  ViewMark mark = ViewMark::kUsed;
+  std::size_t colour = 0;  // palette index: the view's index in the result
+  double rms_px = -1.0;    // < 0: none
+  std::vector<Eigen::Vector2d> uv;
+  std::vector<Eigen::Vector2d> residual;  // detected - projected; empty: no arrows
+};
+
+struct PlotInput {
+  int width = 0;  // sensor, px
+  int height = 0;
+  bool size_assumed = false;  // the camera file had no image size
+  std::string setup;          // "intrinsics", "hand-eye", "eye-to-hand"
+  std::vector<PlotView> views;
+  std::vector<std::string> not_found;  // images without usable points (not drawn)
+  double median_rms_px = 0.0;
+};
+
+const cv::Scalar kBlack(0, 0, 0);
+const cv::Scalar kRed(0, 0, 255);
+const cv::Scalar kGrey(110, 110, 110);
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+constexpr double kFontScale = 0.42;
+constexpr int kLineHeight = 17;
+constexpr int kMarginLeft = 72, kMarginTop = 46, kMarginBottom = 58, kLegendGap = 26;
+constexpr int kLegendWidth = 400;
+constexpr std::size_t kMaxListedViews = 24;
+constexpr int kShift = 4;  // sub-pixel drawing: coordinates in 1/16 px
+constexpr double kFlagFactor = 3.0;
+
+/// Per-view colours: hues from 40 deg (orange) to 300 deg (violet), never red, so that red
+/// marks only flagged or dropped views (blends of two view colours are not red either).
 cv::Scalar viewColour(std::size_t i) {
-  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(static_cast<double>((i * 37) % 180), 220, 230));
+  const double hue = 20.0 + static_cast<double>((i * 37) % 131);  // OpenCV hue 0..180
+  cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue, 230, 205));
   cv::Mat bgr;
   cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
   const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
   return cv::Scalar(c[0], c[1], c[2]);
 }
 
-/// Residual vectors magnified so that the largest is ~40 px long.
-cv::Mat residualPlot(int width, int height, const std::vector<std::vector<Eigen::Vector2d>>& points,
-                     const std::vector<std::vector<Eigen::Vector2d>>& residuals) {
-  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
-  double max_norm = 1e-9;
-  for (const auto& view : residuals)
-    for (const auto& r : view) max_norm = std::max(max_norm, r.norm());
-  const double scale = 40.0 / max_norm;
-  for (std::size_t v = 0; v < points.size(); ++v) {
-    for (std::size_t i = 0; i < points[v].size() && i < residuals[v].size(); ++i) {
-      const cv::Point2d p(points[v][i].x(), points[v][i].y());
-      const cv::Point2d q = p + scale * cv::Point2d(residuals[v][i].x(), residuals[v][i].y());
-      cv::circle(canvas, p, 1, cv::Scalar(80, 80, 80), cv::FILLED, cv::LINE_AA);
-      cv::arrowedLine(canvas, p, q, viewColour(v), 1, cv::LINE_AA, 0, 0.2);
+/// Smallest (ceil) or largest (floor) 1, 2 or 5 times a power of ten on the given side of x > 0.
+double niceNumber(double x, bool ceil) {
+  const double p = std::pow(10.0, std::floor(std::log10(x)));
+  const double steps[4] = {1.0, 2.0, 5.0, 10.0};
+  if (ceil) {
+    for (double s : steps)
+      if (s * p >= x * (1 - 1e-12)) return s * p;
+    return 10 * p;
+  }
+  for (int i = 3; i >= 0; --i)
+    if (steps[i] * p <= x * (1 + 1e-12)) return steps[i] * p;
+  return p;
+}
+
+std::string shortNum(double v) {
+  std::ostringstream out;
+  out << std::setprecision(3) << v;
+  return out.str();
+}
+
+/// Sub-pixel canvas point of image point (u, v) (drawn with shift kShift).
+cv::Point subPoint(cv::Point origin, double u, double v) {
+  return {static_cast<int>(std::lround((origin.x + u) * (1 << kShift))),
+          static_cast<int>(std::lround((origin.y + v) * (1 << kShift)))};
+}
+
+void drawCross(cv::Mat& canvas, cv::Point origin, const Eigen::Vector2d& p, double r,
+               const cv::Scalar& colour) {
+  cv::line(canvas, subPoint(origin, p.x() - r, p.y() - r), subPoint(origin, p.x() + r, p.y() + r),
+           colour, 2, cv::LINE_AA, kShift);
+  cv::line(canvas, subPoint(origin, p.x() - r, p.y() + r), subPoint(origin, p.x() + r, p.y() - r),
+           colour, 2, cv::LINE_AA, kShift);
+}
+
+void drawPointMark(cv::Mat& canvas, cv::Point origin, const Eigen::Vector2d& p, ViewMark mark,
+                   const cv::Scalar& colour, int radius) {
+  switch (mark) {
+    case ViewMark::kUsed:
+      cv::circle(canvas, subPoint(origin, p.x(), p.y()), radius << kShift, colour, cv::FILLED,
+                 cv::LINE_AA, kShift);
+      break;
+    case ViewMark::kFlagged:
+      drawCross(canvas, origin, p, radius + 1.0, kRed);
+      break;
+    case ViewMark::kDropped:
+      cv::circle(canvas, subPoint(origin, p.x(), p.y()), (radius + 1) << kShift, kRed, 1,
+                 cv::LINE_AA, kShift);
+      break;
+  }
+}
+
+void putLabel(cv::Mat& canvas, const std::string& text, cv::Point at,
+              const cv::Scalar& colour = kBlack, double scale = kFontScale) {
+  cv::putText(canvas, text, at, kFont, scale, colour, 1, cv::LINE_AA);
+}
+
+int textWidth(const std::string& text, double scale = kFontScale) {
+  int baseline = 0;
+  return cv::getTextSize(text, kFont, scale, 1, &baseline).width;
+}
+
+/// `text` cut in the middle ("a..z") until it fits `max_px`.
+std::string fitText(std::string text, int max_px) {
+  while (text.size() > 8 && textWidth(text) > max_px) {
+    const std::size_t mid = text.size() / 2;
+    text.erase(mid - 1, 3);
+    text.insert(mid - 1, "..");
+  }
+  return text;
+}
+
+/// One legend line: a swatch (what the plot draws) and its meaning.
+struct LegendItem {
+  enum class Swatch { kNone, kDot, kCross, kOpenCircle, kBorder, kArrow, kScaleBar } swatch;
+  cv::Scalar colour;
+  std::string text;
+  int arrow_px = 0;  // kArrow, kScaleBar: drawn length
+};
+
+/// The views' entries: flagged and dropped ones first and always, then the others up to the cap.
+std::vector<LegendItem> viewLegend(const PlotInput& in) {
+  std::vector<LegendItem> items;
+  using S = LegendItem::Swatch;
+  auto rms = [](const PlotView& v) {
+    return v.rms_px >= 0 ? " (rms " + num(v.rms_px, 3) + " px)" : std::string();
+  };
+  bool any_flagged = false;
+  for (const PlotView& v : in.views) {
+    if (v.mark == ViewMark::kFlagged) {
+      items.push_back({S::kCross, kRed, "flagged: " + baseName(v.name) + rms(v), 0});
+      any_flagged = true;
+    } else if (v.mark == ViewMark::kDropped) {
+      items.push_back(
+          {S::kOpenCircle, kRed, "not used (" + v.status + "): " + baseName(v.name) + rms(v), 0});
     }
   }
-  std::ostringstream label;
-  label << "residuals x" << std::fixed << std::setprecision(1) << scale << " (max "
-        << std::setprecision(3) << max_norm << " px)";
-  cv::putText(canvas, label.str(), cv::Point(10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  if (any_flagged) {
+    items.push_back({S::kNone, kRed,
+                     "  = view rms > " + shortNum(kFlagFactor) + " x the median " +
+                         num(in.median_rms_px, 3) + " px;",
+                     0});
+    items.push_back({S::kNone, kRed, "  still used in the solve", 0});
+  }
+  std::size_t listed = 0, unlisted = 0;
+  for (const PlotView& v : in.views) {
+    if (v.mark != ViewMark::kUsed) continue;
+    if (listed < kMaxListedViews) {
+      items.push_back({S::kDot, viewColour(v.colour), baseName(v.name) + rms(v), 0});
+      ++listed;
+    } else {
+      ++unlisted;
+    }
+  }
+  if (unlisted > 0) {
+    items.push_back({S::kNone, kBlack, "+ " + std::to_string(unlisted) + " more views", 0});
+  }
+  if (!in.not_found.empty()) {
+    std::string names;
+    for (std::size_t i = 0; i < in.not_found.size() && i < 3; ++i)
+      names += (i ? ", " : ": ") + baseName(in.not_found[i]);
+    if (in.not_found.size() > 3) names += ", ...";
+    items.push_back({S::kNone, kBlack,
+                     "no usable detection in " + std::to_string(in.not_found.size()) + names, 0});
+  }
+  return items;
+}
+
+void drawLegend(cv::Mat& canvas, cv::Point at, const std::vector<LegendItem>& items) {
+  using S = LegendItem::Swatch;
+  putLabel(canvas, "legend", at, kBlack, 0.5);
+  int y = at.y + kLineHeight + 4;
+  const int text_x = at.x + 34;
+  const int max_text = kLegendWidth - 40;
+  for (const LegendItem& item : items) {
+    const cv::Point mid(at.x + 12, y - 5);
+    switch (item.swatch) {
+      case S::kNone:
+        break;
+      case S::kDot:
+        cv::circle(canvas, mid, 4, item.colour, cv::FILLED, cv::LINE_AA);
+        break;
+      case S::kCross:
+        cv::line(canvas, mid + cv::Point(-4, -4), mid + cv::Point(4, 4), item.colour, 2,
+                 cv::LINE_AA);
+        cv::line(canvas, mid + cv::Point(-4, 4), mid + cv::Point(4, -4), item.colour, 2,
+                 cv::LINE_AA);
+        break;
+      case S::kOpenCircle:
+        cv::circle(canvas, mid, 4, item.colour, 1, cv::LINE_AA);
+        break;
+      case S::kBorder:
+        cv::rectangle(canvas, mid + cv::Point(-10, -6), mid + cv::Point(10, 6), item.colour, 2);
+        break;
+      case S::kArrow:
+        cv::arrowedLine(canvas, mid + cv::Point(-10, 0), mid + cv::Point(10, 0), item.colour, 1,
+                        cv::LINE_AA, 0, 0.3);
+        break;
+      case S::kScaleBar: {
+        const cv::Point a(at.x, y - 5), b(at.x + item.arrow_px, y - 5);
+        cv::arrowedLine(canvas, a, b, item.colour, 1, cv::LINE_AA, 0, 8.0 / item.arrow_px);
+        cv::line(canvas, a + cv::Point(0, -4), a + cv::Point(0, 4), item.colour, 1);
+        putLabel(canvas, fitText(item.text, kLegendWidth - item.arrow_px - 10),
+                 cv::Point(b.x + 8, y));
+        y += kLineHeight;
+        continue;
+      }
+    }
+    putLabel(canvas, fitText(item.text, max_text), cv::Point(text_x, y),
+             item.swatch == S::kCross || item.swatch == S::kOpenCircle ? kRed : kBlack);
+    y += kLineHeight;
+  }
+}
+
+/// A white canvas around the sensor rectangle with room for `legend_lines`; `origin` receives the
+/// canvas pixel of image pixel (0, 0).
+cv::Mat makeCanvas(const PlotInput& in, std::size_t legend_lines, cv::Point* origin) {
+  *origin = cv::Point(kMarginLeft, kMarginTop);
+  const int width = kMarginLeft + in.width + kLegendGap + kLegendWidth;
+  const int height = std::max(kMarginTop + in.height + kMarginBottom,
+                              kMarginTop + static_cast<int>(legend_lines + 2) * kLineHeight + 10);
+  return cv::Mat(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+}
+
+/// Title, the sensor border (2 px, just outside the image's pixels, so its inside is exactly
+/// width x height) with its size, and px axes with ticks at the pixel centres.
+void drawFrame(cv::Mat& canvas, cv::Point origin, const PlotInput& in, const std::string& title) {
+  putLabel(canvas, title, cv::Point(10, 20), kBlack, 0.5);
+  const std::string size = std::to_string(in.width) + " x " + std::to_string(in.height) + " px";
+  putLabel(canvas,
+           "sensor " + size + (in.size_assumed ? " (assumed: no size in the camera file)" : ""),
+           cv::Point(origin.x, origin.y - 8), kBlack);
+  cv::rectangle(canvas, origin - cv::Point(2, 2), origin + cv::Point(in.width + 1, in.height + 1),
+                kBlack, 1);
+  cv::rectangle(canvas, origin - cv::Point(1, 1), origin + cv::Point(in.width, in.height), kBlack,
+                1);
+  const double step = niceNumber(std::max(in.width, in.height) / 7.0, true);
+  for (double u = 0; u <= in.width - 1; u += step) {
+    const int x = origin.x + static_cast<int>(u);
+    const int y = origin.y + in.height + 2;
+    cv::line(canvas, cv::Point(x, y), cv::Point(x, y + 5), kBlack, 1);
+    const std::string label = shortNum(u);
+    putLabel(canvas, label, cv::Point(x - textWidth(label) / 2, y + 19));
+  }
+  for (double v = 0; v <= in.height - 1; v += step) {
+    const int y = origin.y + static_cast<int>(v);
+    const int x = origin.x - 2;
+    cv::line(canvas, cv::Point(x - 5, y), cv::Point(x, y), kBlack, 1);
+    const std::string label = shortNum(v);
+    putLabel(canvas, label, cv::Point(x - 8 - textWidth(label), y + 5));
+  }
+  const std::string u_label = "u [px] (OpenCV: (0, 0) is the centre of the top-left pixel)";
+  putLabel(canvas, u_label,
+           cv::Point(origin.x + (in.width - textWidth(u_label)) / 2, origin.y + in.height + 44));
+  // v label, turned by 90 degrees: drawn on a strip and rotated into the left margin.
+  const std::string v_label = "v [px]";
+  cv::Mat strip(22, textWidth(v_label) + 4, CV_8UC3, cv::Scalar(255, 255, 255));
+  putLabel(strip, v_label, cv::Point(2, 16));
+  cv::Mat turned;
+  cv::rotate(strip, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
+  const int top = origin.y + (in.height - turned.rows) / 2;
+  if (top >= 0 && top + turned.rows <= canvas.rows) {
+    turned.copyTo(canvas(cv::Rect(4, top, turned.cols, turned.rows)));
+  }
+}
+
+LegendItem borderItem(const PlotInput& in) {
+  return {LegendItem::Swatch::kBorder, kBlack,
+          "sensor border: " + std::to_string(in.width) + " x " + std::to_string(in.height) +
+              " px image",
+          0};
+}
+
+/// coverage.png: every detected point over the sensor, one colour per view.
+cv::Mat coveragePlot(const PlotInput& in) {
+  std::vector<LegendItem> items = {borderItem(in)};
+  for (LegendItem& item : viewLegend(in)) items.push_back(std::move(item));
+  cv::Point origin;
+  cv::Mat canvas = makeCanvas(in, items.size(), &origin);
+  std::size_t used = 0;
+  for (const PlotView& v : in.views) used += v.mark != ViewMark::kDropped;
+  drawFrame(canvas, origin, in,
+            "target coverage (" + in.setup + "): detected points of " + std::to_string(used) +
+                " used views");
+  // Problem views last, so their marks stay visible on top.
+  for (ViewMark pass : {ViewMark::kUsed, ViewMark::kDropped, ViewMark::kFlagged}) {
+    for (const PlotView& v : in.views) {
+      if (v.mark != pass) continue;
+      for (const Eigen::Vector2d& p : v.uv)
+        drawPointMark(canvas, origin, p, v.mark, viewColour(v.colour), 3);
+    }
+  }
+  drawLegend(canvas, cv::Point(origin.x + in.width + kLegendGap, kMarginTop), items);
   return canvas;
+}
+
+/// residuals.png: residual vectors (detected - projected) from each detected point, magnified by
+/// a 1-2-5 factor that makes the 95th percentile of the unflagged views' residuals at most 25 px
+/// long (an outlier view must not shrink every other arrow to nothing); longer arrows are cut at
+/// kMaxArrowPx and the legend says so. A scale bar in the legend gives the length of N px.
+cv::Mat residualPlot(const PlotInput& in) {
+  constexpr double kMaxArrowPx = 75.0;
+  double max_norm = 0.0, sum_sq = 0.0;
+  std::size_t count = 0, used = 0;
+  std::vector<double> typical;
+  for (const PlotView& v : in.views) {
+    used += !v.residual.empty();
+    for (const Eigen::Vector2d& r : v.residual) {
+      max_norm = std::max(max_norm, r.norm());
+      sum_sq += r.squaredNorm();
+      ++count;
+      if (v.mark == ViewMark::kUsed) typical.push_back(r.norm());
+    }
+  }
+  if (typical.empty()) {
+    for (const PlotView& v : in.views)
+      for (const Eigen::Vector2d& r : v.residual) typical.push_back(r.norm());
+  }
+  double p95 = 0.0;
+  if (!typical.empty()) {
+    const std::size_t k = std::min(typical.size() - 1, typical.size() * 95 / 100);
+    std::nth_element(typical.begin(), typical.begin() + k, typical.end());
+    p95 = typical[k];
+  }
+  const double scale = niceNumber(25.0 / std::max(p95, 1e-6), false);
+  const double bar_px_value = niceNumber(50.0 / scale, false);  // residual of the scale bar
+  const bool cut = max_norm * scale > kMaxArrowPx;
+  using S = LegendItem::Swatch;
+  std::vector<LegendItem> items = {
+      borderItem(in),
+      {S::kDot, kGrey, "detected point", 0},
+      {S::kArrow, kBlack, "residual detected - projected, drawn x " + shortNum(scale), 0},
+      {S::kScaleBar, kBlack, "= " + shortNum(bar_px_value) + " px residual",
+       static_cast<int>(std::lround(bar_px_value * scale))},
+      {S::kNone, kBlack,
+       "max " + num(max_norm, 3) + " px, rms " + num(count ? std::sqrt(sum_sq / count) : 0.0, 3) +
+           " px over " + std::to_string(used) + " views",
+       0},
+      {S::kNone, kBlack, "arrow colour = view:", 0}};
+  if (cut) {
+    items.insert(items.begin() + 5,
+                 {S::kNone, kBlack, "arrows over " + shortNum(kMaxArrowPx) + " px are cut", 0});
+  }
+  for (LegendItem& item : viewLegend(in)) items.push_back(std::move(item));
+  cv::Point origin;
+  cv::Mat canvas = makeCanvas(in, items.size(), &origin);
+  drawFrame(canvas, origin, in,
+            "reprojection residuals (" + in.setup + "), magnified x " + shortNum(scale));
+  for (ViewMark pass : {ViewMark::kUsed, ViewMark::kDropped, ViewMark::kFlagged}) {
+    for (const PlotView& v : in.views) {
+      if (v.mark != pass) continue;
+      const cv::Scalar colour = v.mark == ViewMark::kUsed ? viewColour(v.colour) : kRed;
+      for (std::size_t i = 0; i < v.uv.size(); ++i) {
+        const Eigen::Vector2d& p = v.uv[i];
+        if (v.mark == ViewMark::kUsed) {
+          cv::circle(canvas, subPoint(origin, p.x(), p.y()), 1 << kShift, kGrey, cv::FILLED,
+                     cv::LINE_AA, kShift);
+        } else {
+          drawPointMark(canvas, origin, p, v.mark, colour, 2);
+        }
+        if (i >= v.residual.size()) continue;
+        Eigen::Vector2d d = scale * v.residual[i];
+        if (d.norm() > kMaxArrowPx) d *= kMaxArrowPx / d.norm();
+        const Eigen::Vector2d q = p + d;
+        cv::arrowedLine(canvas, subPoint(origin, p.x(), p.y()), subPoint(origin, q.x(), q.y()),
+                        colour, 1, cv::LINE_AA, kShift, 0.2);
+      }
+    }
+  }
+  drawLegend(canvas, cv::Point(origin.x + in.width + kLegendGap, kMarginTop), items);
+  return canvas;
+}
+
+double medianRms(const std::vector<double>& rms) {
+  if (rms.empty()) return 0.0;
+  std::vector<double> sorted = rms;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  return sorted[sorted.size() / 2];  // the upper median, as calibrateIntrinsics
+}
+
+/// The hand-eye views as plotted. calibrateHandEye flags no view, so the report flags a used view
+/// over kFlagFactor x the median view RMS (calibrateIntrinsics' default outlier rule).
+PlotInput handEyePlotInput(const HandEyeResult& result, const CameraModel& camera) {
+  PlotInput plot;
+  plot.size_assumed = camera.width <= 0 || camera.height <= 0;
+  plot.width = plot.size_assumed ? 640 : camera.width;
+  plot.height = plot.size_assumed ? 480 : camera.height;
+  plot.setup = result.setup == HandEyeSetup::kEyeInHand ? "hand-eye" : "eye-to-hand";
+  std::vector<double> used_rms;
+  for (const auto& v : result.views)
+    if (v.used) used_rms.push_back(v.rms_px);
+  plot.median_rms_px = medianRms(used_rms);
+  for (std::size_t i = 0; i < result.views.size(); ++i) {
+    const HandEyeViewResult& v = result.views[i];
+    if (!v.used || v.uv.empty()) {
+      plot.not_found.push_back(v.name);
+      continue;
+    }
+    PlotView pv;
+    pv.name = v.name;
+    pv.status = v.status;
+    pv.colour = i;
+    pv.rms_px = v.rms_px;
+    pv.uv = v.uv;
+    pv.residual = v.residual;
+    pv.mark = v.rms_px > kFlagFactor * plot.median_rms_px ? ViewMark::kFlagged : ViewMark::kUsed;
+    plot.views.push_back(std::move(pv));
+  }
+  return plot;
 }
 
 void perViewTables(const std::string& dir, const std::vector<std::string>& header,
@@ -131,12 +534,6 @@ void perViewTables(const std::string& dir, const std::vector<std::string>& heade
     csv << "\n";
     md << "|\n";
   }
-}
-
-std::string num(double v, int precision = 4) {
-  std::ostringstream out;
-  out << std::fixed << std::setprecision(precision) << v;
-  return out.str();
 }
 
 std::string poseLine(const Eigen::Isometry3d& T) {
@@ -252,26 +649,37 @@ void writeIntrinsicReport(const std::string& dir, const IntrinsicResult& result,
   }
   md << "\nFiles: per_view_errors.csv/.md, coverage.png, residuals.png, undistorted.png\n";
 
-  // Corner coverage.
-  cv::Mat coverage(c.height, c.width, CV_8UC3, cv::Scalar(255, 255, 255));
-  std::vector<std::vector<Eigen::Vector2d>> points, residuals;
-  for (std::size_t v = 0; v < result.views.size(); ++v) {
-    const auto& view = result.views[v];
-    for (const auto& p : view.uv) {
-      const cv::Scalar colour = view.used ? viewColour(v) : cv::Scalar(0, 0, 255);
-      cv::circle(coverage, cv::Point2d(p.x(), p.y()), 3, colour, view.used ? cv::FILLED : 1,
-                 cv::LINE_AA);
+  PlotInput plot;
+  plot.width = c.width;
+  plot.height = c.height;
+  plot.setup = "intrinsics";
+  std::vector<double> used_rms;
+  for (const auto& view : result.views)
+    if (view.used) used_rms.push_back(view.rms_px);
+  plot.median_rms_px = medianRms(used_rms);
+  for (std::size_t i = 0; i < result.views.size(); ++i) {
+    const IntrinsicViewResult& view = result.views[i];
+    if (view.uv.empty()) {
+      plot.not_found.push_back(view.name);
+      continue;
     }
+    PlotView pv;
+    pv.name = view.name;
+    pv.status = view.status;
+    pv.colour = i;
+    pv.uv = view.uv;
     if (view.used) {
-      points.push_back(view.uv);
-      residuals.push_back(view.residual);
+      // calibrateIntrinsics flags a kept view over outlier_factor x the median as "outlier".
+      pv.mark = view.status == "outlier" ? ViewMark::kFlagged : ViewMark::kUsed;
+      pv.rms_px = view.rms_px;
+      pv.residual = view.residual;
+    } else {
+      pv.mark = ViewMark::kDropped;
     }
+    plot.views.push_back(std::move(pv));
   }
-  cv::putText(coverage, "corner coverage (" + std::to_string(result.used_views) + " views)",
-              cv::Point(10, 20), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
-              cv::LINE_AA);
-  writePng(dir + "/coverage.png", coverage);
-  writePng(dir + "/residuals.png", residualPlot(c.width, c.height, points, residuals));
+  writePng(dir + "/coverage.png", coveragePlot(plot));
+  writePng(dir + "/residuals.png", residualPlot(plot));
 
   // Undistorted preview of the first used view.
   for (const auto& view : result.views) {
@@ -346,15 +754,21 @@ void writeHandEyeReport(const std::string& dir, const HandEyeResult& result,
     md << "\n## Warnings\n\n";
     for (const auto& w : result.warnings) md << "- " << w << "\n";
   }
-  std::vector<std::vector<Eigen::Vector2d>> points, residuals;
-  for (const auto& v : result.views) {
-    if (!v.used) continue;
-    points.push_back(v.uv);
-    residuals.push_back(v.residual);
+  const PlotInput plot = handEyePlotInput(result, camera);
+  std::vector<std::string> flagged;
+  for (const PlotView& v : plot.views) {
+    if (v.mark == ViewMark::kFlagged)
+      flagged.push_back(baseName(v.name) + ": view RMS " + num(v.rms_px, 3) + " px");
   }
-  writePng(dir + "/residuals.png",
-           residualPlot(camera.width > 0 ? camera.width : 640,
-                        camera.height > 0 ? camera.height : 480, points, residuals));
+  if (!flagged.empty()) {
+    md << "\n## Flagged views\n\nView RMS over " << shortNum(kFlagFactor) << " x the median ("
+       << num(plot.median_rms_px, 3)
+       << " px); still used. Check the image and its robot pose, or leave it out.\n\n";
+    for (const auto& f : flagged) md << "- flagged: " << f << "\n";
+  }
+  md << "\nFiles: per_view_errors.csv/.md, coverage.png, residuals.png\n";
+  writePng(dir + "/coverage.png", coveragePlot(plot));
+  writePng(dir + "/residuals.png", residualPlot(plot));
 }
 
 void writeFailureReport(const std::string& dir, const std::vector<std::string>& images,

@@ -10,3 +10,5 @@ endif()
 samfov_add_test(calibration_bad_input_test SOURCES test_bad_input.cpp DEPS samfov::calibration)
 add_dependencies(calibration_bad_input_test samfov)  # runs the CLI for the partial report
 samfov_add_test(calibration_output_test SOURCES test_output_and_poses.cpp DEPS samfov::calibration)
+samfov_add_test(calibration_report_plots_test SOURCES test_report_plots.cpp
+  DEPS samfov::calibration ${OpenCV_LIBS})
