@@ -68,22 +68,42 @@ if(SAMFOV_BUILD_BENCHMARKS)
   add_subdirectory(tests/benchmarks)
 endif()
 
-# ---- install and package config (find_package(samfov) -> samfov::core, samfov::model, ...) --------
-set(SAMFOV_INSTALLED_MODULES core model)
-if(TARGET samfov_control)
-  list(APPEND SAMFOV_INSTALLED_MODULES control)
+# Short programs a newcomer copies (examples/README.md); after enable_testing(), as they add ctests.
+option(SAMFOV_BUILD_EXAMPLES "Build the programs in examples/" ON)
+if(SAMFOV_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
-foreach(module ${SAMFOV_INSTALLED_MODULES})
-  install(TARGETS samfov_${module} EXPORT samfovTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(DIRECTORY src/samfov/${module} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/samfov
-    FILES_MATCHING PATTERN "*.hpp")
+
+# ---- install and package config (find_package(samfov) -> samfov::<module>) ----------------------
+# Every module, its headers, the CLI (tools/samfov) and the data the code looks up through
+# samfov::dataDir() (core/resources.hpp) under share/samfov, in the source tree's layout.
+set(SAMFOV_INSTALLED_MODULES "")
+foreach(module ${SAMFOV_MODULES})
+  if(TARGET samfov_${module})
+    list(APPEND SAMFOV_INSTALLED_MODULES ${module})
+    install(TARGETS samfov_${module} EXPORT samfovTargets
+      ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+      LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(DIRECTORY src/samfov/${module} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/samfov
+      FILES_MATCHING PATTERN "*.hpp")
+  endif()
 endforeach()
 install(EXPORT samfovTargets NAMESPACE samfov:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/samfov)
-install(FILES models/sam.urdf models/scene.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/samfov/models)
+
+# Whole folders, so a file added to models/ or calib/ ships without touching this list.
+# Recordings and third-party data stay in the source tree (size, licences).
+set(SAMFOV_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/samfov)
+install(DIRECTORY models calib DESTINATION ${SAMFOV_DATA_INSTALL_DIR} PATTERN "*~" EXCLUDE)
+install(DIRECTORY datasets/scenarios datasets/missions
+  DESTINATION ${SAMFOV_DATA_INSTALL_DIR}/datasets PATTERN "*~" EXCLUDE)
+# The plot scripts the CLI runs (dataPath("tools/plot_*.py")); the campaign and conversion
+# scripts drive a build tree or the third-party data and are not installed.
+file(GLOB SAMFOV_PLOT_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/plot_*.py)
+install(FILES ${SAMFOV_PLOT_SCRIPTS} DESTINATION ${SAMFOV_DATA_INSTALL_DIR}/tools)
+
 configure_package_config_file(cmake/samfovConfig.cmake.in
-  ${CMAKE_BINARY_DIR}/samfovConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/samfov)
+  ${CMAKE_BINARY_DIR}/samfovConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/samfov
+  PATH_VARS SAMFOV_DATA_INSTALL_DIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/samfovConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/samfovConfig.cmake ${CMAKE_BINARY_DIR}/samfovConfigVersion.cmake
