@@ -90,31 +90,49 @@ def main():
     i0 = int(np.searchsorted(t, step_at - 1e-9))
     i0 = min(i0, len(t) - 1)
 
+    # A held tool: deviation from its pose at the step, dp in W and theta*u = log(R_WE(step)^T
+    # R_WE) in E at the step. A moving tool (ee_target): tracking error against the reference,
+    # dp = p - p_des in W and theta*u = log(R_WEd^T R_WE) in the reference frame Ed.
+    moving = summary.get("ee_reference") == "moving" and "ee_des_x" in log
     p = np.stack([log["ee_x"], log["ee_y"], log["ee_z"]], axis=1)
-    dp_mm = (p - p[i0]) * 1000.0
-    R0 = quat_to_matrix(log["ee_qw"][i0], log["ee_qx"][i0], log["ee_qy"][i0], log["ee_qz"][i0])
-    drot_deg = np.array([
-        np.degrees(rotation_vector(R0.T @ quat_to_matrix(
-            log["ee_qw"][k], log["ee_qx"][k], log["ee_qy"][k], log["ee_qz"][k])))
-        for k in range(len(t))
-    ])
-    before = t < step_at - 1e-9
-    dp_mm[before] = np.nan
-    drot_deg[before] = np.nan
+    R = [quat_to_matrix(log["ee_qw"][k], log["ee_qx"][k], log["ee_qy"][k], log["ee_qz"][k])
+         for k in range(len(t))]
+    if moving:
+        p_ref = np.stack([log["ee_des_x"], log["ee_des_y"], log["ee_des_z"]], axis=1)
+        R_ref = [quat_to_matrix(log["ee_des_qw"][k], log["ee_des_qx"][k], log["ee_des_qy"][k],
+                                log["ee_des_qz"][k]) for k in range(len(t))]
+    else:
+        p_ref = np.repeat(p[i0:i0 + 1], len(t), axis=0)
+        R_ref = [R[i0]] * len(t)
+    dp_mm = (p - p_ref) * 1000.0
+    drot_deg = np.array([np.degrees(rotation_vector(R_ref[k].T @ R[k])) for k in range(len(t))])
+    if not moving:
+        before = t < step_at - 1e-9
+        dp_mm[before] = np.nan
+        drot_deg[before] = np.nan
+    pos_max_mm = 1000.0 * float(summary.get("ee_pos_err_max_m" if moving else "ee_pos_dev_max_m")
+                                or 0.0)
+    rot_max_deg = float(summary.get("ee_rot_err_max_deg" if moving else "ee_rot_dev_max_deg")
+                        or 0.0)
+    pos_label = "EE tracking error, in W [mm]" if moving else "EE position dev., in W [mm]"
+    rot_label = ("EE orientation error, in $E_d$ [deg]" if moving
+                 else "EE orientation dev., in E at step [deg]")
 
     title = args.title or "{} / {}: {}".format(
         summary.get("mode", "?"), summary.get("controller", "?"),
         os.path.basename(summary.get("scenario", args.run_dir)))
     settle = summary.get("yaw_settle_time_s")
-    settle_text = f"{settle:.2f} s" if isinstance(settle, (int, float)) else "not settled"
+    settle_text = f"2 % settle {settle:.2f} s" if isinstance(settle, (int, float)) else "not settled"
+    if abs(float(summary.get("yaw_step_deg") or 0.0)) < 1e-9:
+        settle_text = "yaw held, no step"
 
     def panel_yaw(ax):
         ax.plot(t, np.degrees(log["q0"]), label="yaw $q_0$")
         ax.plot(t, np.degrees(log["yaw_des"]), "--", label="shaped reference")
         if "yaw_target" in log:
             ax.plot(t, np.degrees(log["yaw_target"]), ":", color="grey", label="set-point")
-        ax.set_ylabel("base orientation [deg]")
-        ax.set_title(f"{title}  (2 % settle {settle_text})", fontsize=9)
+        ax.set_ylabel("base yaw, about W's z [deg]")
+        ax.set_title(f"{title}  ({settle_text})", fontsize=9)
         ax.legend(loc="lower right", fontsize=8)
         ax.grid(True, alpha=0.3)
 
@@ -122,9 +140,9 @@ def main():
         for k, axis in enumerate("xyz"):
             ax.plot(t, dp_mm[:, k], label=f"$\\Delta {axis}$")
         ax.plot(t, np.linalg.norm(dp_mm, axis=1), "k", lw=0.8, label="norm")
-        ax.set_ylabel("EE position dev. [mm]")
-        ax.set_title("max {:.3g} mm".format(1000.0 * float(summary.get("ee_pos_dev_max_m") or 0.0)),
-                     fontsize=8)
+        ax.set_ylabel(pos_label, fontsize=8)
+        what = "p - p_des" if moving else "p - p(step)"
+        ax.set_title("{}: max {:.3g} mm".format(what, pos_max_mm), fontsize=8)
         ax.legend(loc="upper right", fontsize=8, ncol=4)
         ax.grid(True, alpha=0.3)
 
@@ -132,9 +150,9 @@ def main():
         for k, axis in enumerate("xyz"):
             ax.plot(t, drot_deg[:, k], label=f"$\\theta u_{axis}$")
         ax.plot(t, np.linalg.norm(drot_deg, axis=1), "k", lw=0.8, label="angle")
-        ax.set_ylabel("EE orientation dev. [deg]")
-        ax.set_title("max {:.3g} deg".format(float(summary.get("ee_rot_dev_max_deg") or 0.0)),
-                     fontsize=8)
+        ax.set_ylabel(rot_label, fontsize=8)
+        what = "log(R_des^T R)" if moving else "log(R(step)^T R)"
+        ax.set_title("$\\theta u$ = {}: max {:.3g} deg".format(what, rot_max_deg), fontsize=8)
         ax.legend(loc="upper right", fontsize=8, ncol=4)
         ax.grid(True, alpha=0.3)
 

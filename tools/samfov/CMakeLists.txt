@@ -5,6 +5,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)  # fov --render 
 file(GLOB SAMFOV_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(samfov main.cpp cli_util.cpp ${SAMFOV_CLI_COMMANDS})
 target_include_directories(samfov PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(samfov PRIVATE SAMFOV_VERSION="${PROJECT_VERSION}")
 target_link_libraries(samfov PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 foreach(module ${SAMFOV_MODULES})
   if(TARGET samfov_${module})

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <sstream>
 #include <vector>
 
@@ -34,6 +35,20 @@ VectorN parseJointVector(const std::string& text, const std::string& what, bool 
   VectorN q;
   for (int i = 0; i < kDof; ++i) q[i] = degrees ? values[i] * M_PI / 180.0 : values[i];
   return q;
+}
+
+void checkJointLimits(const RobotModel& model, const VectorN& q, const std::string& what,
+                      bool degrees, bool allow_outside) {
+  const int joint = firstJointOutsideLimits(model, q);
+  if (joint < 0) return;
+  std::string message = jointLimitMessage(model, q, joint);
+  if (!degrees && firstJointOutsideLimits(model, q * (M_PI / 180.0)) < 0) {
+    message += "; these look like degrees: add --deg";
+  }
+  if (!allow_outside) {
+    throw Error(what, message + " (--allow-outside-limits to use it anyway)");
+  }
+  std::cerr << "samfov: warning: " << what << ": " << message << "\n";
 }
 
 VectorN scenarioInitialQ(const std::string& path) {

@@ -35,6 +35,7 @@ struct DetectOptions {
   std::string q_text;
   std::string urdf;
   bool degrees = false;
+  bool allow_outside_limits = false;
   bool json = false;
 };
 
@@ -193,8 +194,10 @@ int runDetect(DetectOptions opt) {
   std::optional<Eigen::Isometry3d> T_W_C;
   if (!opt.q_text.empty()) {
     if (!camera) throw Error("--q", "needs --camera CALIB.yaml (its mount frame and extrinsics)");
+    requireExtrinsics(*camera, opt.camera, "samfov detect --q");
     const RobotModel model = loadUrdf(opt.urdf.empty() ? defaultUrdfPath() : opt.urdf);
     const VectorN q = parseJointVector(opt.q_text, "--q", opt.degrees);
+    checkJointLimits(model, q, "--q", opt.degrees, opt.allow_outside_limits);
     RobotData data;
     try {
       T_W_C = cameraPoseInWorld(model, data, q, *camera);
@@ -251,6 +254,7 @@ const Registrar registrar("detect", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--q", opt->q_text,
                   "joint angles (8 values) at the exposure: adds world-frame box and hole");
   sub->add_flag("--deg", opt->degrees, "read --q in degrees");
+  sub->add_flag("--allow-outside-limits", opt->allow_outside_limits, kAllowOutsideLimitsHelp);
   sub->add_option("--urdf", opt->urdf, "robot URDF for --q (default: models/sam.urdf)");
   sub->add_flag("--json", opt->json, "one JSON object per image (JSON lines)");
   return [opt] { return runDetect(*opt); };

@@ -135,6 +135,7 @@ int evalCli(const EvalCliOptions& opt) {
   if (camera_files.empty()) camera_files = {defaultCameraPath("cam0"), defaultCameraPath("cam1")};
   for (std::size_t i = 0; i < camera_files.size(); ++i) {
     CameraModel cam = loadCameraCalibration(camera_files[i]);
+    requireExtrinsics(cam, camera_files[i], "samfov eval --camera");
     if (cam.name.empty()) cam.name = "cam" + std::to_string(i);
     cameras.push_back(cam);
   }

@@ -17,6 +17,7 @@
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/core/resources.hpp"
 #include "samfov/fov/fov_optimizer.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
@@ -38,6 +39,7 @@ struct FovCliOptions {
   std::string scenario;
   std::string q_text;
   bool degrees = false;
+  bool allow_outside_limits = false;
   std::string scene;
   std::string targets;
   std::string urdf;
@@ -224,20 +226,12 @@ int runFov(const FovCliOptions& opt) {
   const VectorN q = opt.scenario.empty() ? parseJointVector(opt.q_text, "--q", opt.degrees)
                                          : scenarioInitialQ(opt.scenario);
   const RobotModel model = loadUrdf(opt.urdf.empty() ? defaultUrdfPath() : opt.urdf);
-  for (int i = 0; i < kDof; ++i) {
-    const JointLimits& lim = model.bodies[i].limits;
-    if (q[i] < lim.lower || q[i] > lim.upper) {
-      throw Error(opt.q_text.empty() ? opt.scenario : "--q",
-                  "joint " + std::to_string(i) + " (" + model.bodies[i].joint_name + ") at " +
-                      std::to_string(q[i] * kRadToDeg) + " deg is outside its limits");
-    }
-  }
+  checkJointLimits(model, q, opt.q_text.empty() ? opt.scenario + ": initial_q_deg" : "--q",
+                   opt.q_text.empty() || opt.degrees, opt.allow_outside_limits);
   const Scene scene = loadScene(opt.scene.empty() ? defaultScenePath() : opt.scene);
   const std::string calib = opt.calib.empty() ? defaultCameraPath("cam0") : opt.calib;
   const CameraModel cam = loadCameraCalibration(calib);
-  if (cam.mount_frame.empty()) {
-    throw Error(calib, "T_B_C: missing (cam0's extrinsics on the platform are needed)");
-  }
+  requireExtrinsics(cam, calib, "samfov fov (cam0)");
   fov::FovConfig config =
       fov::loadFovConfig(opt.config.empty() ? fov::defaultFovConfigPath() : opt.config);
   if (!opt.joystick_frame.empty()) {
@@ -321,7 +315,7 @@ int runFov(const FovCliOptions& opt) {
                      {"hole_found_star", hole_after}};
     if (out.contains("sweep")) {
       std::ofstream(base + "fov.json") << out.dump() << "\n";
-      const std::string script = modelsDir() + "/../tools/plot_fov_sweep.py";
+      const std::string script = dataPath("tools/plot_fov_sweep.py");
       const std::string cmd = "/usr/bin/python3 '" + script + "' '" + base + "fov.json' '" + base +
                               "sweep.png' > /dev/null 2>&1";
       if (std::system(cmd.c_str()) != 0) {
@@ -361,6 +355,7 @@ const Registrar registrar("fov", [](CLI::App& app) -> std::function<int()> {
       ->check(CLI::ExistingFile);
   sub->add_option("--q", opt->q_text, "current joint angles, 8 values (rad, or deg with --deg)");
   sub->add_flag("--deg", opt->degrees, "read --q in degrees");
+  sub->add_flag("--allow-outside-limits", opt->allow_outside_limits, kAllowOutsideLimitsHelp);
   sub->add_option("--scene", opt->scene,
                   "scene: targets and box geometry (default models/scene.yaml)");
   sub->add_option("--targets", opt->targets,

@@ -25,6 +25,7 @@ struct ModelOptions {
   std::string qd_text;
   bool degrees = false;
   bool json = false;
+  bool allow_outside_limits = false;
   double hold_ee_yaw_deg = std::numeric_limits<double>::quiet_NaN();
   bool q_only = false;
 };
@@ -58,6 +59,7 @@ int runModel(const ModelOptions& opt) {
   const RobotModel model = loadUrdf(path);
   VectorN q = opt.q_text.empty() ? VectorN::Zero().eval()
                                  : parseJointVector(opt.q_text, "--q", opt.degrees);
+  if (!opt.q_text.empty()) checkJointLimits(model, q, "--q", opt.degrees, opt.allow_outside_limits);
   const VectorN qd = opt.qd_text.empty() ? VectorN::Zero().eval()
                                          : parseJointVector(opt.qd_text, "--qd", opt.degrees);
   RobotData data;
@@ -110,6 +112,7 @@ int runModel(const ModelOptions& opt) {
     out["dof"] = kDof;
     out["root_link"] = model.root_link;
     out["ee_link"] = model.frames[model.ee_frame].name;
+    out["robot_description"] = model.description_file;
     nlohmann::json joints = nlohmann::json::array();
     for (const Body& b : model.bodies) {
       joints.push_back({{"name", b.joint_name},
@@ -151,7 +154,16 @@ int runModel(const ModelOptions& opt) {
   for (const Frame& f : model.frames) std::cout << " " << f.name;
   std::cout << "\ncollision capsules: " << model.capsules.size() << "\n";
   std::cout << "total mass (moving bodies): " << model.totalMass() << " kg\n";
-  std::cout << "ee link: " << model.frames[model.ee_frame].name << "\n\n";
+  std::cout << "ee link: " << model.frames[model.ee_frame].name << "\n";
+  // The roles samfov resolved (robot_description.hpp), so a user sees which link plays which.
+  std::cout << "robot description: "
+            << (model.description_file.empty() ? "SAM's default names" : model.description_file)
+            << "\n  tool_tip " << model.frames[model.ee_frame].name << ", flange "
+            << model.frames[model.flange_frame].name << ", platform "
+            << model.frames[model.platform_frame].name << ", arm_base "
+            << model.frames[model.arm_base_frame].name << ", cam0 "
+            << (model.cam0_frame >= 0 ? model.frames[model.cam0_frame].name : "-") << ", cam1 "
+            << (model.cam1_frame >= 0 ? model.frames[model.cam1_frame].name : "-") << "\n\n";
   std::cout.unsetf(std::ios::floatfield);
   printMatrix("q", q.transpose());
   printMatrix("qd", qd.transpose());
@@ -171,6 +183,7 @@ const Registrar registrar("model", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--q", opt->q_text, "joint angles, 8 values (rad, or deg with --deg)");
   sub->add_option("--qd", opt->qd_text, "joint rates, 8 values (rad/s, or deg/s with --deg)");
   sub->add_flag("--deg", opt->degrees, "read --q and --qd in degrees");
+  sub->add_flag("--allow-outside-limits", opt->allow_outside_limits, kAllowOutsideLimitsHelp);
   sub->add_flag("--json", opt->json, "print one JSON object");
   sub->add_option("--hold-ee-yaw", opt->hold_ee_yaw_deg,
                   "turn the base to this yaw (deg) and reconfigure the arm so the tool tip keeps "

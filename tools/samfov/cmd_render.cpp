@@ -25,6 +25,7 @@ struct RenderCliOptions {
   std::string scenario;
   std::string q_text;
   bool degrees = false;
+  bool allow_outside_limits = false;
   std::string camera;
   std::string calib;
   std::string urdf;
@@ -82,15 +83,13 @@ int runRender(const RenderCliOptions& opt) {
   if (!opt.q_text.empty()) q = parseJointVector(opt.q_text, "--q", opt.degrees);
 
   const RobotModel model = loadUrdf(opt.urdf.empty() ? defaultUrdfPath() : opt.urdf);
+  checkJointLimits(model, q, opt.q_text.empty() ? opt.scenario + ": initial_q_deg" : "--q",
+                   opt.q_text.empty() || opt.degrees, opt.allow_outside_limits);
   const Scene scene = loadScene(opt.scene.empty() ? defaultScenePath() : opt.scene);
   const std::string calib = opt.calib.empty() ? defaultCameraPath(opt.camera) : opt.calib;
-  CameraModel cam = loadCameraCalibration(calib);
-  const std::string expected_mount = opt.camera == "cam0" ? "platform" : "lwr_flange";
-  if (!cam.mount_frame.empty() && cam.mount_frame != expected_mount) {
-    throw Error(calib, "mount_frame is '" + cam.mount_frame + "', but " + opt.camera +
-                           " is mounted on '" + expected_mount + "'");
-  }
-  cam.mount_frame = expected_mount;  // a file without extrinsics: --camera names the mount
+  const CameraModel cam = loadCameraCalibration(calib);
+  requireExtrinsics(cam, calib, "samfov render --camera " + opt.camera,
+                    opt.camera == "cam0" ? "platform" : "lwr_flange");
 
   RobotData data;
   const Eigen::Isometry3d T_W_C = cameraPoseInWorld(model, data, q, cam);
@@ -146,6 +145,7 @@ const Registrar registrar("render", [](CLI::App& app) -> std::function<int()> {
       ->check(CLI::ExistingFile);
   sub->add_option("--q", opt->q_text, "joint angles, 8 values (rad, or deg with --deg)");
   sub->add_flag("--deg", opt->degrees, "read --q in degrees");
+  sub->add_flag("--allow-outside-limits", opt->allow_outside_limits, kAllowOutsideLimitsHelp);
   sub->add_option("--camera", opt->camera, "cam0 (platform) or cam1 (flange)")->required();
   sub->add_option("--calib", opt->calib, "camera calibration (default: calib/<camera>.yaml)");
   sub->add_option("--urdf", opt->urdf, "URDF (default: models/sam.urdf)");

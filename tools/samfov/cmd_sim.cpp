@@ -57,22 +57,44 @@ int runSim(const SimOptions& opt) {
       "scenario %s (%s base, %s controller), %.2f s simulated in %.2f s (%.1fx real time)\n",
       opt.scenario.c_str(), mission::toString(scenario.mode),
       mission::toString(scenario.controller), s.sim_time_s, s.wall_time_s, s.real_time_factor);
-  std::printf(
-      "  yaw: step %.2f deg at %.2f s, final %.3f deg, 2 %% settle %s, overshoot %.3f deg\n",
-      s.yaw_step_deg, s.yaw_step_at_s, s.yaw_final_deg,
-      optionalText(s.yaw_settle_time_s, "s").c_str(), s.yaw_overshoot_deg);
-  std::printf("  EE deviation from the pose at the step: max %.4g mm, %.4g deg; final %.4g mm\n",
-              s.ee_pos_dev_max_m * 1e3, s.ee_rot_dev_max_deg, s.ee_pos_dev_final_m * 1e3);
-  std::printf("  EE coupling deviation (quasi-static shift removed): %.4g mm\n",
-              s.ee_pos_coupling_max_m * 1e3);
+  // The figures that fit the scenario: a yaw step's response, the tracking error of a moving
+  // tool, the deviation of a held tool (docs/architecture.md, Scenario metrics).
+  const bool yaw_step = scenario.base_yaw_target_rad.has_value();
+  const bool tool_moves = scenario.ee_target.has_value();
+  if (yaw_step) {
+    std::printf(
+        "  yaw: step %.2f deg at %.2f s to %.3f deg, final %.3f deg, 2 %% settle %s, overshoot "
+        "%.3f deg\n",
+        s.yaw_step_deg, s.yaw_step_at_s, s.yaw_target_deg, s.yaw_final_deg,
+        optionalText(s.yaw_settle_time_s, "s").c_str(), s.yaw_overshoot_deg);
+  } else {
+    std::printf("  yaw: held (no yaw step), final %.3f deg\n", s.yaw_final_deg);
+  }
+  if (tool_moves) {
+    std::printf(
+        "  EE tracking error (true tool tip vs the moving reference, in W): max %.4g mm, %.4g "
+        "deg\n",
+        s.ee_pos_err_max_m * 1e3, s.ee_rot_err_max_deg);
+  } else {
+    std::printf(
+        "  EE deviation from the pose at %.2f s (in W): max %.4g mm, %.4g deg; final %.4g mm\n",
+        s.yaw_step_at_s, s.ee_pos_dev_max_m * 1e3, s.ee_rot_dev_max_deg,
+        s.ee_pos_dev_final_m * 1e3);
+    if (yaw_step) {
+      std::printf("  EE coupling deviation (quasi-static shift removed): %.4g mm\n",
+                  s.ee_pos_coupling_max_m * 1e3);
+    }
+  }
   if (s.platform_roll_max_deg > 0.0 || s.platform_pitch_max_deg > 0.0) {
     std::printf(
         "  platform: max |roll| %.3f deg, |pitch| %.3f deg, change from the step %.3f deg\n",
         s.platform_roll_max_deg, s.platform_pitch_max_deg, s.platform_tilt_change_max_deg);
   }
-  std::printf("  EE static deviation before the step: %.4g mm (max %.4g mm), %.4g deg\n",
-              s.ee_pos_dev_static_m * 1e3, s.ee_pos_dev_static_max_m * 1e3,
-              s.ee_rot_dev_static_deg);
+  if (!tool_moves) {
+    std::printf("  EE static deviation before %.2f s: %.4g mm (max %.4g mm), %.4g deg\n",
+                s.yaw_step_at_s, s.ee_pos_dev_static_m * 1e3, s.ee_pos_dev_static_max_m * 1e3,
+                s.ee_rot_dev_static_deg);
+  }
   if (s.has_lambda) {
     std::printf("  Lambda off-diagonal blocks: max %.3g relative\n", s.lambda_offdiag_max_rel);
   }

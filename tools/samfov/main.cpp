@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/core/resources.hpp"
 
 namespace samfov::cli {
 std::vector<CommandEntry>& commandRegistry() {
@@ -23,6 +24,17 @@ int main(int argc, char** argv) {
   CLI::App app{
       "samfov: hierarchical control, perception and field-of-view optimisation for the "
       "DLR Suspended Aerial Manipulator (SAM)"};
+  // The version and where the shipped files are found (core/resources.hpp), for bug reports
+  // and for checking an install.
+  app.set_version_flag("--version", [] {
+    std::string data;
+    try {
+      data = samfov::dataDir();
+    } catch (const samfov::Error& e) {
+      data = std::string("not found: ") + e.what();
+    }
+    return std::string("samfov ") + SAMFOV_VERSION + "\ndata folder: " + data;
+  });
   app.require_subcommand(1);
   std::sort(commandRegistry().begin(), commandRegistry().end(),
             [](const auto& a, const auto& b) { return a.name < b.name; });

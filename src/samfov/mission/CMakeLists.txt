@@ -7,5 +7,3 @@ samfov_add_module(mission
   DEPS samfov::core samfov::model samfov::control samfov::sim samfov::perception samfov::render
        samfov::fov
   PRIVATE_DEPS samfov::dataset nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-# tools/plot_sim.py and plot_run.py of the source tree (runToolScript).
-target_compile_definitions(samfov_mission PRIVATE SAMFOV_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")

@@ -13,6 +13,7 @@
 #include "samfov/control/controller_gains_io.hpp"
 #include "samfov/control/setpoint_shaper.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/core/resources.hpp"
 #include "samfov/mission/ee_trajectory.hpp"
 #include "samfov/mission/loop_setup.hpp"
 #include "samfov/mission/run_log.hpp"
@@ -229,6 +230,8 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
         {"mode", toString(scenario.mode)},
         {"controller", toString(scenario.controller)},
         {"model_error", scenario.nominalModel() ? "nominal" : "perturbed"},
+        // What the plot shows: deviation from the held pose, or tracking of a moving reference.
+        {"ee_reference", scenario.ee_target ? "moving" : "held"},
     };
     std::string notes;
     for (const std::string& note : result.notes) notes += (notes.empty() ? "" : "; ") + note;
@@ -247,7 +250,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   return result;
 }
 
-std::string plotScriptPath() { return std::string(SAMFOV_TOOLS_DIR) + "/plot_sim.py"; }
+std::string plotScriptPath() { return dataPath("tools/plot_sim.py"); }
 
 int runPlotScript(const std::string& out_dir, std::string* message) {
   return runToolScript("plot_sim.py", out_dir, message);
@@ -256,7 +259,7 @@ int runPlotScript(const std::string& out_dir, std::string* message) {
 int runToolScript(const std::string& script_name, const std::string& out_dir,
                   std::string* message) {
   const std::string python = "/usr/bin/python3";
-  const std::string script = std::string(SAMFOV_TOOLS_DIR) + "/" + script_name;
+  const std::string script = dataPath("tools/" + script_name);
   std::vector<std::string> args{python, script, out_dir};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());

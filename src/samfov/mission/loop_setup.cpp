@@ -1,6 +1,5 @@
 #include "samfov/mission/loop_setup.hpp"
 
-#include <cstdio>
 #include <filesystem>
 
 #include "samfov/control/controller_gains_io.hpp"
@@ -8,15 +7,6 @@
 #include "samfov/model/platform_tilt.hpp"
 
 namespace samfov::mission {
-namespace {
-
-std::string fmt(double value) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.6g", value);
-  return buffer;
-}
-
-}  // namespace
 
 ControllerAdapter::ControllerAdapter(ControllerKind kind, const RobotModel& model,
                                      const ControllerGains& gains, BaseMode mode, double period) {
@@ -43,16 +33,10 @@ double ControllerAdapter::lambdaRatio() const {
 
 void checkInitialState(const Scenario& scenario, const RobotModel& model,
                        const std::string& where) {
-  constexpr double kRadToDeg = 180.0 / M_PI;
-  for (int i = 0; i < kDof; ++i) {
-    const JointLimits& lim = model.bodies[i].limits;
-    const double q = scenario.initial_q[i];
-    if (q < lim.lower || q > lim.upper) {
-      throw Error(where + ": initial_q_deg[" + std::to_string(i) + "]",
-                  fmt(q * kRadToDeg) + " deg is outside the limits [" + fmt(lim.lower * kRadToDeg) +
-                      ", " + fmt(lim.upper * kRadToDeg) + "] deg of joint '" +
-                      model.bodies[i].joint_name + "'");
-    }
+  const int joint = firstJointOutsideLimits(model, scenario.initial_q);
+  if (joint >= 0) {
+    throw Error(where + ": initial_q_deg[" + std::to_string(joint) + "]",
+                jointLimitMessage(model, scenario.initial_q, joint));
   }
 }
 

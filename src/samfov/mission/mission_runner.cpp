@@ -181,7 +181,9 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     rig.spec = i == 0 ? mission.cam0 : mission.cam1;
     rig.name = i == 0 ? "cam0" : "cam1";
     rig.truth = loadCameraCalibration(rig.spec.calibration_path);
-    if (rig.truth.mount_frame.empty()) rig.truth.mount_frame = i == 0 ? "platform" : "lwr_flange";
+    requireExtrinsics(rig.truth, rig.spec.calibration_path,
+                      i == 0 ? "the mission's cam0" : "the mission's cam1",
+                      i == 0 ? "platform" : "lwr_flange");
     cameraMountFrame(truth, rig.truth);  // throws on an unknown mount
     rig.belief = rig.truth;
     rig.belief.T_mount_C =

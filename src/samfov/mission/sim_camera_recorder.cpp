@@ -26,8 +26,9 @@ SimCameraRecorder::SimCameraRecorder(const SimRecordSpec& spec, const RobotModel
     std::string& path = sensors_[i].calibration_path;
     if (path.empty()) path = defaultCameraPath(i == 0 ? "cam0" : "cam1");
     CameraModel cam = loadCameraCalibration(path);
-    if (cam.mount_frame.empty()) cam.mount_frame = i == 0 ? "platform" : "lwr_flange";
-    cameraMountFrame(truth, cam);  // throws on an unknown mount
+    requireExtrinsics(cam, path, i == 0 ? "the recorder's cam0" : "the recorder's cam1",
+                      i == 0 ? "platform" : "lwr_flange");
+    cameraMountFrame(truth, cam);  // throws when the robot lacks the mount
     cameras_.push_back(cam);
   }
   renderer_ = std::make_unique<SceneRenderer>(truth, *scene_);

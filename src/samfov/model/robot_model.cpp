@@ -1,5 +1,8 @@
 #include "samfov/model/robot_model.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 #include "samfov/core/error.hpp"
 
 namespace samfov {
@@ -42,6 +45,24 @@ VectorN RobotModel::velocityLimits() const {
   VectorN v;
   for (int i = 0; i < kDof; ++i) v[i] = bodies[i].limits.velocity;
   return v;
+}
+
+int firstJointOutsideLimits(const RobotModel& model, const VectorN& q) {
+  for (int i = 0; i < kDof; ++i) {
+    const JointLimits& lim = model.bodies[i].limits;
+    if (!(q[i] >= lim.lower && q[i] <= lim.upper)) return i;
+  }
+  return -1;
+}
+
+std::string jointLimitMessage(const RobotModel& model, const VectorN& q, int joint) {
+  constexpr double kRadToDeg = 180.0 / M_PI;
+  const JointLimits& lim = model.bodies[joint].limits;
+  char text[160];
+  std::snprintf(text, sizeof(text),
+                "at %.6g deg is outside its limits [%.6g, %.6g] deg (inclusive)",
+                q[joint] * kRadToDeg, lim.lower * kRadToDeg, lim.upper * kRadToDeg);
+  return "joint " + std::to_string(joint) + " '" + model.bodies[joint].joint_name + "' " + text;
 }
 
 }  // namespace samfov

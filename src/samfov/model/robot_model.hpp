@@ -27,8 +27,8 @@ struct Body {
   Eigen::Isometry3d T_parent_joint = Eigen::Isometry3d::Identity();  // at q = 0, in parent body
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();                   // unit, in the body frame
   double mass = 0.0;
-  Eigen::Vector3d com = Eigen::Vector3d::Zero();                 // in the body frame
-  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();         // about the COM, body axes
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // in the body frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  // about the COM, body axes
   JointLimits limits;
   double damping = 0.0;   // URDF <dynamics damping>, Nm s/rad
   double friction = 0.0;  // URDF <dynamics friction>, Nm
@@ -61,13 +61,15 @@ struct RobotModel {
   std::vector<Capsule> capsules;
   Eigen::Vector3d gravity_W{0.0, 0.0, -9.81};
 
-  // Frames the rest of samfov uses, resolved at load time (indices into `frames`).
-  int ee_frame = -1;        // tool tip, "tool_tip"
-  int flange_frame = -1;    // "lwr_flange"
-  int platform_frame = -1;  // "platform" (B)
-  int arm_base_frame = -1;  // "lwr_base" (A)
-  int cam0_frame = -1;      // "cam0_optical" (C0)
-  int cam1_frame = -1;      // "cam1_optical" (C1)
+  // Frames the rest of samfov uses, resolved at load time from the robot description
+  // (robot_description.hpp; SAM's link names in quotes). Indices into `frames`.
+  int ee_frame = -1;             // tool tip E, "tool_tip"
+  int flange_frame = -1;         // flange F, "lwr_flange"
+  int platform_frame = -1;       // platform B, "platform"
+  int arm_base_frame = -1;       // arm base A, "lwr_base"
+  int cam0_frame = -1;           // "cam0_optical" (C0), -1 if the URDF has none
+  int cam1_frame = -1;           // "cam1_optical" (C1), -1 if the URDF has none
+  std::string description_file;  // the robot description used; empty for SAM's defaults
 
   /// Index of the frame with this name, or -1.
   int findFrame(const std::string& name) const;
@@ -79,5 +81,12 @@ struct RobotModel {
   VectorN effortLimits() const;
   VectorN velocityLimits() const;
 };
+
+/// The first joint of q outside its position limits, lower <= q[i] <= upper (inclusive, as the
+/// URDF's <limit> reads), or -1 when all are inside. A NaN is outside.
+int firstJointOutsideLimits(const RobotModel& model, const VectorN& q);
+
+/// "joint 3 'e1' at 200 deg is outside its limits [-120, 120] deg (inclusive)", for messages.
+std::string jointLimitMessage(const RobotModel& model, const VectorN& q, int joint);
 
 }  // namespace samfov

@@ -4,11 +4,12 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
-#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/resources.hpp"
 
 namespace samfov {
 namespace {
@@ -45,8 +46,9 @@ struct InertiaSum {
 
 class ChainBuilder {
  public:
-  ChainBuilder(const urdf::ModelInterface& urdf, const std::string& file)
-      : urdf_(urdf), file_(file) {}
+  ChainBuilder(const urdf::ModelInterface& urdf, const std::string& file,
+               const RobotDescription& desc)
+      : urdf_(urdf), file_(file), desc_(desc) {}
 
   RobotModel build() {
     model_.name = urdf_.getName();
@@ -72,19 +74,43 @@ class ChainBuilder {
         throw Error(file_, "link '" + model_.bodies[i].link_name + "': mass must be positive");
       }
     }
-    model_.ee_frame = model_.findFrame("tool_tip");
-    if (model_.ee_frame < 0) {
-      model_.ee_frame = model_.findFrame(model_.bodies[kDof - 1].link_name);
+    if (!desc_.joints.empty()) {
+      for (int i = 0; i < kDof; ++i) {
+        if (model_.bodies[i].joint_name != desc_.joints[i]) {
+          throw Error(file_, "joint " + std::to_string(i) + " of the chain is '" +
+                                 model_.bodies[i].joint_name + "', but " + descriptionName() +
+                                 " lists '" + desc_.joints[i] + "' (joints: chain order)");
+        }
+      }
     }
-    model_.flange_frame = model_.findFrame("lwr_flange");
-    model_.platform_frame = model_.findFrame("platform");
-    model_.arm_base_frame = model_.findFrame("lwr_base");
-    model_.cam0_frame = model_.findFrame("cam0_optical");
-    model_.cam1_frame = model_.findFrame("cam1_optical");
+    model_.ee_frame = requiredFrame("tool_tip", desc_.tool_tip);
+    model_.flange_frame = requiredFrame("flange", desc_.flange);
+    model_.platform_frame = requiredFrame("platform", desc_.platform);
+    model_.arm_base_frame = requiredFrame("arm_base", desc_.arm_base);
+    model_.cam0_frame = model_.findFrame(desc_.cam0);
+    model_.cam1_frame = model_.findFrame(desc_.cam1);
+    model_.description_file = desc_.source_file;
     return model_;
   }
 
  private:
+  std::string descriptionName() const {
+    if (!desc_.source_file.empty()) return desc_.source_file;
+    const std::filesystem::path urdf(file_);
+    return "SAM's default names; no " + urdf.stem().string() +
+           ".robot.yaml beside the URDF to rename them";
+  }
+
+  int requiredFrame(const char* role, const std::string& link) {
+    const int frame = model_.findFrame(link);
+    if (frame < 0) {
+      throw Error(file_, std::string("no link '") + link + "' for the frame '" + role + "' (" +
+                             descriptionName() + ", frames." + role +
+                             ": name the link that plays this role)");
+    }
+    return frame;
+  }
+
   void visit(const urdf::Link& link, int body, const Eigen::Isometry3d& T_body_link) {
     model_.frames.push_back({link.name, body, T_body_link});
     if (body >= 0) {
@@ -166,6 +192,7 @@ class ChainBuilder {
 
   const urdf::ModelInterface& urdf_;
   std::string file_;
+  RobotDescription desc_;
   RobotModel model_;
   int num_bodies_ = 0;
   std::array<InertiaSum, kDof> inertia_;
@@ -188,7 +215,8 @@ class UrdfdomMessages : public console_bridge::OutputHandler {
 
 }  // namespace
 
-RobotModel loadUrdfString(const std::string& xml, const std::string& name) {
+RobotModel loadUrdfString(const std::string& xml, const std::string& name,
+                          const RobotDescription& description) {
   // urdfdom reports why a parse failed (e.g. "Joint [a2] is of type REVOLUTE but it does not
   // specify limits") only through console_bridge. Collect that instead of printing it, so the one
   // error line names the file and the element.
@@ -204,21 +232,24 @@ RobotModel loadUrdfString(const std::string& xml, const std::string& name) {
                                                 ? std::string("urdfdom could not parse it")
                                                 : messages.first_error));
   }
-  return ChainBuilder(*urdf, name).build();
+  return ChainBuilder(*urdf, name, description).build();
 }
 
 RobotModel loadUrdf(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, "cannot open URDF file");
+  const bool is_description = path.size() > 5 && path.compare(path.size() - 5, 5, ".yaml") == 0;
+  const RobotDescription description =
+      is_description ? loadRobotDescription(path) : robotDescriptionFor(path);
+  std::ifstream in(description.urdf);
+  if (!in) {
+    throw Error(description.urdf, is_description ? "cannot open URDF file (urdf: of " + path + ")"
+                                                 : std::string("cannot open URDF file"));
+  }
   std::stringstream ss;
   ss << in.rdbuf();
-  return loadUrdfString(ss.str(), path);
+  return loadUrdfString(ss.str(), description.urdf, description);
 }
 
-std::string modelsDir() {
-  if (const char* env = std::getenv("SAMFOV_MODELS_DIR")) return env;
-  return SAMFOV_MODELS_DIR;
-}
+std::string modelsDir() { return dataPath("models"); }
 
 std::string defaultUrdfPath() { return modelsDir() + "/sam.urdf"; }
 

@@ -143,9 +143,33 @@ CameraModel loadCameraCalibration(const std::string& path) {
     if (value != "platform" && value != "lwr_flange") {
       throw Error(path, "mount_frame: expected 'platform' or 'lwr_flange', got '" + value + "'");
     }
-    cam.mount_frame = value;
+    // A mount without its extrinsic would place the camera at the mount's origin (identity).
+    const std::string key = value == "platform" ? "T_B_C" : "T_F_C";
+    if (!has_B && !has_F)
+      throw Error(path, key + ": missing (mount_frame '" + value + "' needs it)");
+    if (cam.mount_frame != value) {
+      throw Error(path, "mount_frame '" + value + "' disagrees with the extrinsic key " +
+                            (has_B ? "T_B_C (platform)" : "T_F_C (lwr_flange)"));
+    }
   }
   return cam;
+}
+
+void requireExtrinsics(const CameraModel& cam, const std::string& path, const std::string& user,
+                       const std::string& expected_mount) {
+  if (cam.mount_frame.empty()) {
+    const std::string key = expected_mount == "lwr_flange" ? "T_F_C"
+                            : expected_mount == "platform" ? "T_B_C"
+                                                           : "T_B_C or T_F_C";
+    throw Error(path, key + ": missing: " + user +
+                          " needs the camera's pose on the robot, and this file has intrinsics "
+                          "only (write a complete file with `samfov calib eye-to-hand` for a "
+                          "platform camera, `samfov calib hand-eye` for a flange camera)");
+  }
+  if (!expected_mount.empty() && cam.mount_frame != expected_mount) {
+    throw Error(path, "mount_frame is '" + cam.mount_frame + "', but " + user +
+                          " expects a camera on '" + expected_mount + "'");
+  }
 }
 
 void saveCameraCalibration(const std::string& path, const CameraModel& cam,
@@ -165,14 +189,15 @@ void saveCameraCalibration(const std::string& path, const CameraModel& cam,
   cv::Mat dist(1, 5, CV_64F);
   for (int i = 0; i < 5; ++i) dist.at<double>(0, i) = cam.distortion[i];
   fs << "distortion_coefficients" << dist;
-  cv::Mat T(4, 4, CV_64F);
-  const Eigen::Matrix4d T_e = cam.T_mount_C.matrix();
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) T.at<double>(r, c) = T_e(r, c);
+  if (!cam.mount_frame.empty()) {  // no mount: an intrinsics-only file, never an identity pose
+    cv::Mat T(4, 4, CV_64F);
+    const Eigen::Matrix4d T_e = cam.T_mount_C.matrix();
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) T.at<double>(r, c) = T_e(r, c);
+    }
+    fs << (cam.mount_frame == "lwr_flange" ? "T_F_C" : "T_B_C") << T;
+    fs << "mount_frame" << cam.mount_frame;
   }
-  const bool flange = cam.mount_frame == "lwr_flange";
-  fs << (flange ? "T_F_C" : "T_B_C") << T;
-  if (!cam.mount_frame.empty()) fs << "mount_frame" << cam.mount_frame;
   for (const auto& [key, value] : extras) fs << key << value;
   fs.release();
 }

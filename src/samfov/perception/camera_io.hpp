@@ -23,14 +23,22 @@
 namespace samfov {
 
 /// Loads an OpenCV FileStorage YAML calibration. T_B_C sets mount_frame "platform", T_F_C sets
-/// "lwr_flange" (an explicit mount_frame key wins); with neither, T_mount_C is the identity.
+/// "lwr_flange"; a mount_frame key must agree with the extrinsic key. With neither (an
+/// intrinsics-only file, as `samfov calib intrinsics` writes) mount_frame stays empty: commands
+/// that place the camera on the robot then refuse it through requireExtrinsics().
 CameraModel loadCameraCalibration(const std::string& path);
+
+/// Throws samfov::Error naming `path` and the missing key unless `cam` has extrinsics (T_B_C or
+/// T_F_C). `user` names what needs them, e.g. "samfov render". With a non-empty
+/// `expected_mount` ("platform" or "lwr_flange"), the file must be mounted there.
+void requireExtrinsics(const CameraModel& cam, const std::string& path, const std::string& user,
+                       const std::string& expected_mount = "");
 
 /// Extra scalar fields written after the standard ones (e.g. "rms_px", "num_views").
 using CalibrationExtras = std::map<std::string, double>;
 
 /// Saves in the format above. The extrinsic key is T_F_C when mount_frame is "lwr_flange",
-/// otherwise T_B_C.
+/// T_B_C when "platform"; with an empty mount_frame the file has intrinsics only.
 void saveCameraCalibration(const std::string& path, const CameraModel& cam,
                            const CalibrationExtras& extras = {});
 

@@ -29,7 +29,8 @@ struct CameraModel {
   std::array<double, 5> distortion{0.0, 0.0, 0.0, 0.0, 0.0};
   /// Camera pose in the body it is mounted on: T_B_C for cam0 (platform), T_F_C for cam1 (flange).
   Eigen::Isometry3d T_mount_C = Eigen::Isometry3d::Identity();
-  /// "platform" | "lwr_flange" (empty if unknown).
+  /// "platform" | "lwr_flange": the robot frame T_mount_C is relative to. Empty when the camera
+  /// has no extrinsics (an intrinsics-only file); then T_mount_C means nothing.
   std::string mount_frame;
 
   Eigen::Matrix3d K() const;

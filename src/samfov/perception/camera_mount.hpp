@@ -30,6 +30,8 @@ inline int cameraMountFrame(const RobotModel& model, const CameraModel& cam) {
     frame = model.platform_frame;
   } else if (cam.mount_frame == "lwr_flange") {
     frame = model.flange_frame;
+  } else if (cam.mount_frame.empty()) {
+    throw Error(where(), "has no extrinsics (T_B_C or T_F_C): its pose on the robot is unknown");
   } else {
     throw Error(where(),
                 "mount_frame: expected 'platform' or 'lwr_flange', got '" + cam.mount_frame + "'");

@@ -1,16 +1,16 @@
 #pragma once
 /// @file
-/// Where the default camera files of the source tree are (calib/cam0.yaml, calib/cam1.yaml).
+/// Where the default camera files are (calib/cam0.yaml, calib/cam1.yaml of the data folder).
 
 #include <string>
 
-#include "samfov/model/urdf_loader.hpp"
+#include "samfov/core/resources.hpp"
 
 namespace samfov {
 
-/// calib/<name>.yaml of the source tree, e.g. defaultCameraPath("cam0").
+/// calib/<name>.yaml of samfov's data folder, e.g. defaultCameraPath("cam0").
 inline std::string defaultCameraPath(const std::string& name) {
-  return modelsDir() + "/../calib/" + name + ".yaml";
+  return dataPath("calib/" + name + ".yaml");
 }
 
 }  // namespace samfov

@@ -80,6 +80,37 @@ TEST_F(SimCli, ShortRunWritesLogSummaryAndPlots) {
   EXPECT_NE(o.out.find("real time"), std::string::npos) << o.out;
 }
 
+// The console prints the figures that fit the scenario: for a moving tool the tracking error
+// (not the commanded motion as a "deviation"), for a held yaw no step response; every note
+// (here the clamped yaw target) is printed.
+TEST_F(SimCli, ConsoleFiguresFitTheScenario) {
+  const fs::path moving = write("moving.yaml",
+                                "mode: torque\nduration_s: 1.2\nsim: {ideal: true}\n"
+                                "ee_target: {xyz: [0.40, 0.02, 0.40], rpy_deg: [180, 0, 0], "
+                                "start_s: 0.1, duration_s: 0.8}\n");
+  const Outcome o = runSim(moving.string() + " --no-plot --quiet --out " + (dir_ / "m").string(),
+                           dir_);
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  EXPECT_NE(o.out.find("EE tracking error (true tool tip vs the moving reference, in W)"),
+            std::string::npos)
+      << o.out;
+  EXPECT_EQ(o.out.find("EE deviation"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("yaw: held (no yaw step)"), std::string::npos) << o.out;
+  EXPECT_EQ(o.out.find("settle"), std::string::npos) << o.out;
+  EXPECT_NE(slurp(dir_ / "m" / "summary.json").find("\"ee_reference\": \"moving\""),
+            std::string::npos);
+
+  const fs::path clamped = write("clamped.yaml",
+                                 "mode: torque\nduration_s: 0.3\nsim: {ideal: true}\n"
+                                 "base_yaw_target_deg: 179\nyaw_step_at_s: 0.1\n");
+  const Outcome c = runSim(clamped.string() + " --no-plot --quiet --out " + (dir_ / "c").string(),
+                           dir_);
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_NE(c.out.find("note: base_yaw_target_deg 179 clamped to"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("EE deviation from the pose at 0.10 s (in W)"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("EE coupling deviation"), std::string::npos) << c.out;
+}
+
 TEST_F(SimCli, UnknownKeyIsNamed) { expectOneLineError("mode: torque\nyaw_deg: 50\n", "yaw_deg"); }
 
 TEST_F(SimCli, WrongCountIsNamed) {

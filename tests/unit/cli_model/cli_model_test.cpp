@@ -183,6 +183,26 @@ TEST(CliModelTest, TextReportListsTheTree) {
   }
 }
 
+// Every command that takes --q refuses one outside the URDF's limits (inclusive), hints at --deg
+// when the numbers look like degrees, and warns instead with --allow-outside-limits.
+TEST(CliModelTest, JointLimitsAreCheckedInEveryCommandWithQ) {
+  const std::string out = ::testing::TempDir() + "samfov_cli_limits.png";
+  const std::string beyond = "--q \"0 3 0 0 0 0 0 0\"";  // A1 limit: 2.96706 rad
+  expectOneErrorLine(runSamfov("model " + beyond), "'a1' at 171.887 deg is outside");
+  expectOneErrorLine(runSamfov("render --camera cam0 --out " + out + " " + beyond), "'a1'");
+  expectOneErrorLine(runSamfov("fov " + beyond), "'a1'");
+  expectOneErrorLine(
+      runSamfov("detect " + out + " --camera " + std::string(SAMFOV_SOURCE_DIR) +
+                "/calib/cam0.yaml " + beyond),
+      "'a1'");
+  expectOneErrorLine(runSamfov("model --q \"0 90 0 0 0 0 0 0\""), "look like degrees: add --deg");
+  // At the limit exactly: accepted.
+  EXPECT_EQ(runSamfov("model --json --q \"0 2.96706 0 0 0 0 0 0\"").exit_code, 0);
+  const RunResult warned = runSamfov("model --json --allow-outside-limits " + beyond);
+  EXPECT_EQ(warned.exit_code, 0) << warned.err;
+  EXPECT_NE(warned.err.find("warning: --q: joint 1 'a1'"), std::string::npos) << warned.err;
+}
+
 TEST(CliModelTest, BadInputGivesOneErrorLine) {
   expectOneErrorLine(runSamfov("model --q \"1 2 3 4 5 6 7\""), "--q");
   expectOneErrorLine(runSamfov("model --q \"1 2 3 4 5 6 7 8 9\""), "--q");

@@ -1,6 +1,7 @@
 // URDF loader: the default model's structure, and every error path names the file and the element.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -78,6 +79,76 @@ TEST(UrdfLoaderTest, DefaultModelStructure) {
     EXPECT_TRUE(found) << link;
   }
   EXPECT_THROW(model.frameId("no_such_link"), Error);
+}
+
+// The robot description names the links that play samfov's roles: a renamed tool tip is found
+// through it, its absence is an error naming the role (no silent fallback to the last link), and
+// a `joints` list must be the chain's order.
+TEST(UrdfLoaderTest, RobotDescriptionNamesTheRoles) {
+  const std::string dir = ::testing::TempDir();
+  const std::string urdf = dir + "samfov_desc_robot.urdf";
+  const std::string desc = dir + "samfov_desc_robot.robot.yaml";
+  std::remove(desc.c_str());
+  {
+    std::ofstream out(urdf);
+    std::string text = replaceOnce(samUrdfText(), "<link name=\"tool_tip\"/>",
+                                   "<link name=\"my_tip\"/>");
+    out << replaceOnce(text, "<child link=\"tool_tip\"/>", "<child link=\"my_tip\"/>");
+  }
+  try {
+    loadUrdf(urdf);
+    ADD_FAILURE() << "no error without a description";
+  } catch (const Error& e) {
+    expectMentions(e.what(), {urdf.c_str(), "'tool_tip'", "samfov_desc_robot.robot.yaml"});
+  }
+  std::ofstream(desc) << "urdf: samfov_desc_robot.urdf\nframes:\n  tool_tip: my_tip\n";
+  const RobotModel beside = loadUrdf(urdf);
+  EXPECT_EQ(beside.frames[beside.ee_frame].name, "my_tip");
+  EXPECT_EQ(beside.description_file, desc);
+  const RobotModel direct = loadUrdf(desc);  // the description itself as the path
+  EXPECT_EQ(direct.frames[direct.ee_frame].name, "my_tip");
+  EXPECT_EQ(direct.frames[direct.flange_frame].name, "lwr_flange");  // SAM's default
+
+  std::ofstream(desc) << "urdf: samfov_desc_robot.urdf\nframes:\n  tool_tip: my_tip\n"
+                         "joints: [base_yaw, a1, a2, a3, e1, a4, a5, a6]\n";
+  try {
+    loadUrdf(urdf);
+    ADD_FAILURE() << "no error for a joint order that differs from the chain";
+  } catch (const Error& e) {
+    expectMentions(e.what(), {"joint 3", "'e1'", "'a3'"});
+  }
+  std::ofstream(desc) << "urdf: samfov_desc_robot.urdf\nframes:\n  tool_tip: my_tip\n"
+                         "  platfrom: platform\n";
+  try {
+    loadUrdf(urdf);
+    ADD_FAILURE() << "no error for an unknown role";
+  } catch (const Error& e) {
+    expectMentions(e.what(), {desc.c_str(), "platfrom"});
+  }
+  std::ofstream(desc) << "urdf: other.urdf\n";
+  try {
+    loadUrdf(urdf);
+    ADD_FAILURE() << "no error for a description of another URDF";
+  } catch (const Error& e) {
+    expectMentions(e.what(), {desc.c_str(), "other.urdf"});
+  }
+  std::remove(desc.c_str());
+  std::remove(urdf.c_str());
+  // SAM's own description beside models/sam.urdf lists the chain the default model has.
+  EXPECT_NE(test::samModel().description_file.find("sam.robot.yaml"), std::string::npos);
+}
+
+TEST(UrdfLoaderTest, JointLimitsAreInclusive) {
+  const RobotModel& model = test::samModel();
+  VectorN q = model.upperLimits();
+  EXPECT_EQ(firstJointOutsideLimits(model, q), -1);
+  EXPECT_EQ(firstJointOutsideLimits(model, model.lowerLimits()), -1);
+  q[3] = std::nextafter(q[3], 10.0);
+  EXPECT_EQ(firstJointOutsideLimits(model, q), 3);
+  expectMentions(jointLimitMessage(model, q, 3), {"joint 3", "'e1'", "[-170, 170] deg"});
+  q = VectorN::Zero();
+  q[5] = std::nan("");
+  EXPECT_EQ(firstJointOutsideLimits(model, q), 5);
 }
 
 TEST(UrdfLoaderTest, MissingFile) {

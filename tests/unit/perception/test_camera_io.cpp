@@ -11,6 +11,7 @@
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
+#include "samfov/perception/camera_mount.hpp"
 
 namespace samfov {
 namespace {
@@ -157,6 +158,50 @@ TEST(CameraIo, ErrorsNameTheFileAndTheField) {
   expectFieldError("bad_fx.yaml", std::string(text).replace(text.find("500., 0., 320."), 4, "-500"),
                    "camera_matrix");
   expectFieldError("garbage.yaml", "%YAML:1.0\n---\n: [ {\n", "");
+}
+
+// An intrinsics-only file (what `samfov calib intrinsics` writes) loads, but every user that
+// places the camera on the robot refuses it by name; a mount without its extrinsic is refused
+// at load, so no file yields a silent identity pose.
+TEST(CameraIo, ExtrinsicsAreStatedOrRefused) {
+  const std::string intrinsics = tempPath("intrinsics_only.yaml");
+  writeText(intrinsics, kValidCalibration);
+  const CameraModel cam = loadCameraCalibration(intrinsics);
+  EXPECT_TRUE(cam.mount_frame.empty());
+  const std::string message =
+      errorOf([&] { requireExtrinsics(cam, intrinsics, "samfov render", "platform"); });
+  EXPECT_NE(message.find(intrinsics), std::string::npos) << message;
+  EXPECT_NE(message.find("T_B_C: missing"), std::string::npos) << message;
+  EXPECT_NE(errorOf([&] { requireExtrinsics(cam, intrinsics, "x", "lwr_flange"); }).find("T_F_C"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { cameraMountFrame(RobotModel{}, cam); }).find("no extrinsics"),
+            std::string::npos);
+
+  // Saving an unmounted camera keeps it intrinsics-only (no identity T_B_C is written).
+  const std::string resaved = tempPath("intrinsics_resaved.yaml");
+  saveCameraCalibration(resaved, cam);
+  EXPECT_TRUE(loadCameraCalibration(resaved).mount_frame.empty());
+
+  const std::string mount_only = tempPath("mount_only.yaml");
+  writeText(mount_only, kValidCalibration + std::string("mount_frame: platform\n"));
+  EXPECT_NE(errorOf([&] { loadCameraCalibration(mount_only); }).find("T_B_C: missing"),
+            std::string::npos);
+
+  const std::string flange_T =
+      "T_F_C: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: [ 1., 0., 0., 0., 0., "
+      "1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1. ]\n";
+  const std::string disagree = tempPath("mount_disagrees.yaml");
+  writeText(disagree, kValidCalibration + flange_T + "mount_frame: platform\n");
+  EXPECT_NE(errorOf([&] { loadCameraCalibration(disagree); }).find("disagrees"), std::string::npos);
+  const std::string flange = tempPath("flange.yaml");
+  writeText(flange, kValidCalibration + flange_T);
+  const CameraModel on_flange = loadCameraCalibration(flange);
+  EXPECT_EQ(on_flange.mount_frame, "lwr_flange");
+  EXPECT_NO_THROW(requireExtrinsics(on_flange, flange, "x", "lwr_flange"));
+  EXPECT_NE(errorOf([&] {
+              requireExtrinsics(on_flange, flange, "x", "platform");
+            }).find("mount_frame is 'lwr_flange'"),
+            std::string::npos);
 }
 
 TEST(CameraIo, ReadsKalibrCamchain) {
