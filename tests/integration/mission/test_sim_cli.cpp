@@ -88,8 +88,8 @@ TEST_F(SimCli, ConsoleFiguresFitTheScenario) {
                                 "mode: torque\nduration_s: 1.2\nsim: {ideal: true}\n"
                                 "ee_target: {xyz: [0.40, 0.02, 0.40], rpy_deg: [180, 0, 0], "
                                 "start_s: 0.1, duration_s: 0.8}\n");
-  const Outcome o = runSim(moving.string() + " --no-plot --quiet --out " + (dir_ / "m").string(),
-                           dir_);
+  const Outcome o =
+      runSim(moving.string() + " --no-plot --quiet --out " + (dir_ / "m").string(), dir_);
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_NE(o.out.find("EE tracking error (true tool tip vs the moving reference, in W)"),
             std::string::npos)
@@ -103,8 +103,8 @@ TEST_F(SimCli, ConsoleFiguresFitTheScenario) {
   const fs::path clamped = write("clamped.yaml",
                                  "mode: torque\nduration_s: 0.3\nsim: {ideal: true}\n"
                                  "base_yaw_target_deg: 179\nyaw_step_at_s: 0.1\n");
-  const Outcome c = runSim(clamped.string() + " --no-plot --quiet --out " + (dir_ / "c").string(),
-                           dir_);
+  const Outcome c =
+      runSim(clamped.string() + " --no-plot --quiet --out " + (dir_ / "c").string(), dir_);
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_NE(c.out.find("note: base_yaw_target_deg 179 clamped to"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("EE deviation from the pose at 0.10 s (in W)"), std::string::npos) << c.out;

@@ -191,10 +191,9 @@ TEST(CliModelTest, JointLimitsAreCheckedInEveryCommandWithQ) {
   expectOneErrorLine(runSamfov("model " + beyond), "'a1' at 171.887 deg is outside");
   expectOneErrorLine(runSamfov("render --camera cam0 --out " + out + " " + beyond), "'a1'");
   expectOneErrorLine(runSamfov("fov " + beyond), "'a1'");
-  expectOneErrorLine(
-      runSamfov("detect " + out + " --camera " + std::string(SAMFOV_SOURCE_DIR) +
-                "/calib/cam0.yaml " + beyond),
-      "'a1'");
+  expectOneErrorLine(runSamfov("detect " + out + " --camera " + std::string(SAMFOV_SOURCE_DIR) +
+                               "/calib/cam0.yaml " + beyond),
+                     "'a1'");
   expectOneErrorLine(runSamfov("model --q \"0 90 0 0 0 0 0 0\""), "look like degrees: add --deg");
   // At the limit exactly: accepted.
   EXPECT_EQ(runSamfov("model --json --q \"0 2.96706 0 0 0 0 0 0\"").exit_code, 0);

@@ -91,8 +91,8 @@ TEST(UrdfLoaderTest, RobotDescriptionNamesTheRoles) {
   std::remove(desc.c_str());
   {
     std::ofstream out(urdf);
-    std::string text = replaceOnce(samUrdfText(), "<link name=\"tool_tip\"/>",
-                                   "<link name=\"my_tip\"/>");
+    std::string text =
+        replaceOnce(samUrdfText(), "<link name=\"tool_tip\"/>", "<link name=\"my_tip\"/>");
     out << replaceOnce(text, "<child link=\"tool_tip\"/>", "<child link=\"my_tip\"/>");
   }
   try {
