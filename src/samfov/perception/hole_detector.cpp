@@ -540,10 +540,8 @@ HoleDetection detectHole(const CameraModel& cam, const Scene& scene, const GrayI
     double ring = 0.0;
     int n = 0;
     for (int i = 0; i < 16; ++i) {
-      const double v = [&] {
-        const Eigen::Vector2d p = ellipsePoint(e, 2.0 * M_PI * i / 16, 1.5);
-        return sampleBilinear(image, p.x(), p.y());
-      }();
+      const Eigen::Vector2d p = ellipsePoint(e, 2.0 * M_PI * i / 16, 1.5);
+      const double v = sampleBilinear(image, p.x(), p.y());
       if (v >= 0.0) {
         ring += v;
         ++n;
