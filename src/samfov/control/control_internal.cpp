@@ -77,8 +77,12 @@ PlatformImu ImuTiltFilter::update(const PlatformImu& measured, double period_s,
                                   double time_constant_s) noexcept {
   if (!measured.valid || !std::isfinite(measured.roll) || !std::isfinite(measured.pitch) ||
       !std::isfinite(measured.roll_rate) || !std::isfinite(measured.pitch_rate)) {
+    // A missing or non-finite reading: no tilt compensation this period (the model's
+    // untilted frame), rather than a NaN that would drop the command to the safe fallback.
     initialized_ = false;
-    return measured;
+    PlatformImu none = measured;
+    none.valid = false;
+    return none;
   }
   if (!initialized_ || !(time_constant_s > 0.0)) {
     roll_ = measured.roll;
@@ -104,12 +108,14 @@ SuspensionFrameInputs inputsInSuspensionFrame(const PlatformGains& gains, const 
                                               const TaskReferences& references_W,
                                               const Eigen::Vector3d& gravity_W) noexcept {
   SuspensionFrameInputs out;
-  if (!(gains.use_imu && state.imu.valid)) {
+  const PlatformImu imu = gains.use_imu && state.imu.valid
+                              ? filter.update(state.imu, period_s, gains.imu_filter_time_s)
+                              : PlatformImu{};
+  if (!imu.valid) {  // no IMU, or a non-finite reading (ImuTiltFilter::update)
     out.references = references_W;
     out.gravity = gravity_W;
     return out;
   }
-  const PlatformImu imu = filter.update(state.imu, period_s, gains.imu_filter_time_s);
   out.references = referencesInSuspensionFrame(references_W, imu, gains.p_W_S);
   out.gravity = tiltTransform(imu, gains.p_W_S).linear().transpose() * gravity_W;
   return out;

@@ -131,4 +131,11 @@ struct ControllerGains {
   PlatformGains platform;
 };
 
+/// Throws samfov::Error naming the first invalid field by its YAML path (e.g. "ee.K_D", the keys
+/// of models/controller/default_gains.yaml): every gain finite; stiffnesses, dampings, limits and
+/// margins >= 0; admittance.M, observer.gain and the shaper's rate and acceleration > 0;
+/// safety.effort_scale in (0, 1]; the thresholds in (0, 1). The controllers call it where gains
+/// enter (constructor, setGains; non-real-time), so step() never sees a bad gain.
+void validateControllerGains(const ControllerGains& gains);
+
 }  // namespace samfov

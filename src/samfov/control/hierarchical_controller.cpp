@@ -8,6 +8,7 @@
 #include <Eigen/LU>
 
 #include "samfov/control/control_internal.hpp"
+#include "samfov/core/error.hpp"
 #include "samfov/core/rotation.hpp"
 #include "samfov/core/spatial.hpp"
 #include "samfov/model/dynamics.hpp"
@@ -51,11 +52,17 @@ HierarchicalController::HierarchicalController(const RobotModel& model,
                                                const ControllerGains& gains, BaseMode mode,
                                                double period_s)
     : model_(model), gains_(gains), mode_(mode), period_s_(period_s), gravity_W_(model.gravity_W) {
+  validateControllerGains(gains_);
+  if (!(std::isfinite(period_s_) && period_s_ > 0.0)) {
+    throw Error("controller",
+                "period_s: expected a finite number > 0, got " + std::to_string(period_s_));
+  }
   effort_limits_ = model_.effortLimits() * gains_.safety.effort_scale;
   observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);
 }
 
 void HierarchicalController::setGains(const ControllerGains& gains) {
+  validateControllerGains(gains);
   gains_ = gains;
   effort_limits_ = model_.effortLimits() * gains_.safety.effort_scale;
   observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);

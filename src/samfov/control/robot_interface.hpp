@@ -15,6 +15,7 @@ enum class BaseMode {
 
 /// The platform's IMU: the measured tilt of the yaw axis in W, R_W_S = Rx(roll) Ry(pitch) (the
 /// suspension's roll and pitch; the controller's model lives in the untilted suspension frame S).
+/// A reading with a non-finite entry counts as no IMU for that control period.
 struct PlatformImu {
   bool valid = false;  // false: no IMU (a platform fixed to the world, or the IMU not used)
   double roll = 0.0, pitch = 0.0;            // rad
