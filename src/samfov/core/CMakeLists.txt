@@ -1,6 +1,6 @@
 find_package(yaml-cpp REQUIRED)
 samfov_add_module(core
-  SOURCES error.cpp rotation.cpp yaml_util.cpp csv.cpp resources.cpp
+  SOURCES error.cpp input_file.cpp rotation.cpp yaml_util.cpp csv.cpp resources.cpp
   DEPS Eigen3::Eigen yaml-cpp)
 # resources.cpp: where the shipped files are, from a build tree and from an install.
 set_source_files_properties(resources.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 
 namespace samfov::csv {
 namespace {
@@ -47,6 +48,7 @@ double Table::number(std::size_t row, std::size_t col) const {
 }
 
 Table readFile(const std::string& file) {
+  requireReadableFile(file, "CSV file");
   std::ifstream in(file);
   if (!in) throw Error(file, "cannot open file");
   Table table;

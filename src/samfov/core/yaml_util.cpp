@@ -2,8 +2,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/core/rotation.hpp"
 
 namespace samfov::yaml {
@@ -11,6 +13,47 @@ namespace {
 
 std::string join(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
+}
+
+// yaml-cpp keeps both entries of a repeated key and node[key] returns the first, so a duplicate
+// would silently lose the later value: refuse it, anywhere in the document.
+void refuseDuplicateKeys(const YAML::Node& node, const std::string& file, const std::string& path,
+                         int depth = 0) {
+  if (depth > 200) throw Error(file + (path.empty() ? "" : ": " + path), "nested too deeply");
+  if (node.IsMap()) {
+    std::map<std::string, int> first_line;
+    for (const auto& entry : node) {
+      if (!entry.first.IsScalar()) {
+        throw Error(file + ": line " + std::to_string(entry.first.Mark().line + 1),
+                    (path.empty() ? "" : path + ": ") + "expected a plain key (a string)");
+      }
+      const std::string key = entry.first.Scalar();
+      const int line = entry.first.Mark().line + 1;
+      const auto [it, inserted] = first_line.emplace(key, line);
+      if (!inserted) {
+        throw Error(file + ": " + join(path, key), "duplicate key (line " + std::to_string(line) +
+                                                       ", first at line " +
+                                                       std::to_string(it->second) + ")");
+      }
+      refuseDuplicateKeys(entry.second, file, join(path, key), depth + 1);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      refuseDuplicateKeys(node[i], file, path + "[" + std::to_string(i) + "]", depth + 1);
+    }
+  }
+}
+
+Node parse(std::istream* in, const std::string* text, const std::string& name) {
+  YAML::Node root;
+  try {
+    root = in != nullptr ? YAML::Load(*in) : YAML::Load(*text);
+  } catch (const YAML::Exception& e) {
+    throw Error(name,
+                "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  refuseDuplicateKeys(root, name, "");
+  return {root, name, ""};
 }
 
 }  // namespace
@@ -101,7 +144,8 @@ std::string Node::getString(const std::string& key, const std::string& fallback)
 void Node::requireOnlyKeys(std::initializer_list<const char*> allowed) const {
   if (!node.IsMap()) fail("expected a map");
   for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) fail("expected a plain key (a string)");
+    const std::string key = entry.first.Scalar();
     bool known = false;
     for (const char* a : allowed) known = known || key == a;
     if (!known) {
@@ -113,31 +157,22 @@ void Node::requireOnlyKeys(std::initializer_list<const char*> allowed) const {
 }
 
 Node loadFile(const std::string& file) {
+  requireReadableFile(file, "YAML file");
   std::ifstream in(file);
   if (!in) throw Error(file, "cannot open file");
-  try {
-    return {YAML::Load(in), file, ""};
-  } catch (const YAML::Exception& e) {
-    throw Error(file, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " +
-                          e.msg);
-  }
+  return parse(&in, nullptr, file);
 }
 
 Node loadString(const std::string& text, const std::string& name) {
-  try {
-    return {YAML::Load(text), name, ""};
-  } catch (const YAML::Exception& e) {
-    throw Error(name, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " +
-                          e.msg);
-  }
+  return parse(nullptr, &text, name);
 }
 
 Eigen::Isometry3d asPoseXyzRpyDeg(const Node& node) {
   node.requireOnlyKeys({"xyz", "rpy_deg"});
   const Eigen::Vector3d xyz = node["xyz"].asVector3();
-  const Eigen::Vector3d rpy =
-      node.has("rpy_deg") ? Eigen::Vector3d(node["rpy_deg"].asVector3() * (M_PI / 180.0))
-                          : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d rpy = node.has("rpy_deg")
+                                  ? Eigen::Vector3d(node["rpy_deg"].asVector3() * (M_PI / 180.0))
+                                  : Eigen::Vector3d::Zero();
   return makePose(rotationFromRpy(rpy.x(), rpy.y(), rpy.z()), xyz);
 }
 
