@@ -25,9 +25,12 @@ enum class ControlStatus {
   kSafeRankLoss,
   /// Safe command: the computed command was non-finite (numerical breakdown).
   kSafeNonFiniteOutput,
+  /// Safe command: the joint-state monitor latched a sensor fault (a frozen reading or a
+  /// persistent jump, joint_state_monitor.hpp); sent by the loop through safeStop().
+  kSafeSensorFault,
 };
 
-inline constexpr int kControlStatusCount = 7;
+inline constexpr int kControlStatusCount = 8;
 
 /// Stable lower-case name for logs ("ok", "damped_near_singular", ...).
 inline const char* toString(ControlStatus status) {
@@ -46,6 +49,8 @@ inline const char* toString(ControlStatus status) {
       return "safe_rank_loss";
     case ControlStatus::kSafeNonFiniteOutput:
       return "safe_nonfinite_output";
+    case ControlStatus::kSafeSensorFault:
+      return "safe_sensor_fault";
   }
   return "unknown";
 }
@@ -53,7 +58,7 @@ inline const char* toString(ControlStatus status) {
 /// True for the statuses whose command is the safe fallback.
 inline bool isSafeFallback(ControlStatus status) {
   return status == ControlStatus::kSafeNonFiniteInput || status == ControlStatus::kSafeRankLoss ||
-         status == ControlStatus::kSafeNonFiniteOutput;
+         status == ControlStatus::kSafeNonFiniteOutput || status == ControlStatus::kSafeSensorFault;
 }
 
 }  // namespace samfov

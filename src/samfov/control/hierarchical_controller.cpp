@@ -68,6 +68,11 @@ void HierarchicalController::setGains(const ControllerGains& gains) {
   observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);
 }
 
+ControlStatus HierarchicalController::safeStop(const RobotState& state,
+                                               RobotCommand& command) noexcept {
+  return safeCommand(state, ControlStatus::kSafeSensorFault, command);
+}
+
 void HierarchicalController::reset(const RobotState& state) {
   base_rate_des_ = std::isfinite(state.qd[0]) ? state.qd[0] : 0.0;
   ws_.base_rate_des = base_rate_des_;

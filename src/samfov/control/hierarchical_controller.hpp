@@ -93,6 +93,10 @@ class HierarchicalController {
   /// admittance input tau_b in velocity mode) and the yaw-rate reference. Never throws.
   ControlStatus step(const RobotState& state, const TaskReferences& references,
                      RobotCommand& command) noexcept;
+  /// The safe command (gravity compensation plus joint damping; with a velocity base a zero
+  /// yaw-rate reference and the admittance reset) for a loop that knows the state is faulty,
+  /// e.g. a latched JointStateMonitor. Returns kSafeSensorFault. Never throws.
+  ControlStatus safeStop(const RobotState& state, RobotCommand& command) noexcept;
 
   /// Only the decoupling quantities (M_w, Jbar, Jbar_dot, Jbar_inv, Lambda, mu, nu, projectors)
   /// at (q, qd); no task law, no state change. Returns kOk, kDampedNearSingular,

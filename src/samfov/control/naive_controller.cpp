@@ -31,6 +31,26 @@ void NaiveController::setGains(const ControllerGains& gains) {
   observer_.configure(gains_.observer, period_s_, mode_ == BaseMode::kTorque);
 }
 
+ControlStatus NaiveController::safeStop(const RobotState& state, RobotCommand& command) noexcept {
+  return safeCommand(state, ControlStatus::kSafeSensorFault, command);
+}
+
+ControlStatus NaiveController::safeCommand(const RobotState& state, ControlStatus why,
+                                           RobotCommand& command) noexcept {
+  VectorN tau =
+      control_internal::safeTorque(model_, data_, state, gains_.safety.safe_damping, last_gravity_);
+  if (mode_ == BaseMode::kVelocity) {
+    tau[0] = 0.0;
+    base_rate_des_ = 0.0;
+  }
+  control_internal::clipToLimits(effort_limits_, tau);
+  tau_ = tau;
+  command.tau = tau;
+  command.base_yaw_rate_ref = 0.0;
+  observer_.reset();
+  return why;
+}
+
 void NaiveController::reset(const RobotState& state) {
   base_rate_des_ = std::isfinite(state.qd[0]) ? state.qd[0] : 0.0;
   observer_.reset();
@@ -40,20 +60,7 @@ void NaiveController::reset(const RobotState& state) {
 ControlStatus NaiveController::step(const RobotState& state, const TaskReferences& references_W,
                                     RobotCommand& command) noexcept {
   const bool velocity_base = mode_ == BaseMode::kVelocity;
-  const auto safe = [&](ControlStatus why) {
-    VectorN tau = control_internal::safeTorque(model_, data_, state, gains_.safety.safe_damping,
-                                               last_gravity_);
-    if (velocity_base) {
-      tau[0] = 0.0;
-      base_rate_des_ = 0.0;
-    }
-    control_internal::clipToLimits(effort_limits_, tau);
-    tau_ = tau;
-    command.tau = tau;
-    command.base_yaw_rate_ref = 0.0;
-    observer_.reset();
-    return why;
-  };
+  const auto safe = [&](ControlStatus why) { return safeCommand(state, why, command); };
   if (!state.q.allFinite() || !state.qd.allFinite() ||
       !control_internal::referencesFinite(references_W)) {
     return safe(ControlStatus::kSafeNonFiniteInput);

@@ -29,6 +29,10 @@ class NaiveController {
   /// guard, saturation by scaling the yaw/elbow part first, clipping last).
   ControlStatus step(const RobotState& state, const TaskReferences& references,
                      RobotCommand& command) noexcept;
+  /// The safe command (gravity compensation plus joint damping; with a velocity base a zero
+  /// yaw-rate reference and the admittance reset) for a loop that knows the state is faulty,
+  /// e.g. a latched JointStateMonitor. Returns kSafeSensorFault. Never throws.
+  ControlStatus safeStop(const RobotState& state, RobotCommand& command) noexcept;
 
   const RobotModel& model() const { return model_; }
   BaseMode baseMode() const { return mode_; }
@@ -38,6 +42,9 @@ class NaiveController {
   const MomentumObserver& observer() const { return observer_; }
 
  private:
+  ControlStatus safeCommand(const RobotState& state, ControlStatus why,
+                            RobotCommand& command) noexcept;
+
   RobotModel model_;
   ControllerGains gains_;
   BaseMode mode_;

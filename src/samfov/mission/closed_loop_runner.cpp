@@ -20,6 +20,7 @@
 #include "samfov/model/kinematics.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/sim/bullet_simulator.hpp"
+#include "samfov/sim/fault_injector.hpp"
 
 extern char** environ;
 
@@ -69,7 +70,9 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
   const auto trueTilt = [&]() { return tiltOf(sim.platformTilt()); };
   // The loop reaches the robot only through RobotInterface; the simulator's truth accessors are
   // used for the log and the metrics only.
-  RobotInterface& robot = sim;
+  // Faults (scenario key `faults`) sit between the loop and the truth.
+  FaultInjector faulty(sim, truth, scenario.faults);
+  RobotInterface& robot = scenario.faults.empty() ? static_cast<RobotInterface&>(sim) : faulty;
   const double dt = robot.period();
   const long steps = std::lround(scenario.duration_s / dt);
 
@@ -204,6 +207,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
       }
     }
   }
+  if (!scenario.faults.empty()) result.notes.push_back(faultSummary(faulty, controller));
   if (recorder) {
     recorder->close();
     char rendering[96];

@@ -9,7 +9,8 @@
 namespace samfov::mission {
 
 ControllerAdapter::ControllerAdapter(ControllerKind kind, const RobotModel& model,
-                                     const ControllerGains& gains, BaseMode mode, double period) {
+                                     const ControllerGains& gains, BaseMode mode, double period)
+    : monitor_(model, period) {
   if (kind == ControllerKind::kHierarchical) {
     hierarchical_.emplace(model, gains, mode, period);
   } else {
@@ -19,12 +20,30 @@ ControllerAdapter::ControllerAdapter(ControllerKind kind, const RobotModel& mode
 
 void ControllerAdapter::reset(const RobotState& state) {
   hierarchical_ ? hierarchical_->reset(state) : naive_->reset(state);
+  monitor_.reset();
 }
 
-ControlStatus ControllerAdapter::step(const RobotState& state, const TaskReferences& references,
+ControlStatus ControllerAdapter::step(const RobotState& measured, const TaskReferences& references,
                                       RobotCommand& command) {
+  RobotState state = measured;
+  if (monitor_.filter(state) == SensorCheck::kFault) {
+    return hierarchical_ ? hierarchical_->safeStop(state, command)
+                         : naive_->safeStop(state, command);
+  }
   return hierarchical_ ? hierarchical_->step(state, references, command)
                        : naive_->step(state, references, command);
+}
+
+std::string faultSummary(const FaultInjector& faults, const ControllerAdapter& controller) {
+  const JointStateMonitor& m = controller.monitor();
+  std::string text = "faults acted in " + std::to_string(faults.faultyPeriods()) +
+                     " control periods; the joint-state monitor rejected " +
+                     std::to_string(m.spikesRejected()) + " spike readings";
+  if (m.faultLatched()) {
+    text += " and latched a sensor fault on joint " + std::to_string(m.faultJoint()) +
+            " (safe command from then on)";
+  }
+  return text;
 }
 
 double ControllerAdapter::lambdaRatio() const {

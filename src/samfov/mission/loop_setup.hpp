@@ -11,13 +11,18 @@
 
 #include "samfov/control/controller_gains.hpp"
 #include "samfov/control/hierarchical_controller.hpp"
+#include "samfov/control/joint_state_monitor.hpp"
 #include "samfov/control/naive_controller.hpp"
 #include "samfov/mission/scenario.hpp"
 #include "samfov/sim/bullet_simulator.hpp"
+#include "samfov/sim/fault_injector.hpp"
 
 namespace samfov::mission {
 
 /// The two controllers behind one face.
+/// The two controllers behind one face, with the joint-state monitor in front: a spike is
+/// replaced by the prediction, and a latched sensor fault (frozen reading, persistent jump)
+/// sends the safe command (kSafeSensorFault) until reset().
 class ControllerAdapter {
  public:
   ControllerAdapter(ControllerKind kind, const RobotModel& model, const ControllerGains& gains,
@@ -28,11 +33,16 @@ class ControllerAdapter {
   /// max |off-diagonal block of Lambda| / max |Lambda| of the last step; 0 for the naive one.
   double lambdaRatio() const;
   bool hasLambda() const { return hierarchical_.has_value(); }
+  const JointStateMonitor& monitor() const { return monitor_; }
 
  private:
   std::optional<HierarchicalController> hierarchical_;
   std::optional<NaiveController> naive_;
+  JointStateMonitor monitor_;
 };
+
+/// One line for a run's notes: the faults injected and how the monitor answered them.
+std::string faultSummary(const FaultInjector& faults, const ControllerAdapter& controller);
 
 /// Throws samfov::Error (naming `where` and the joint) when initial_q is outside the limits.
 void checkInitialState(const Scenario& scenario, const RobotModel& model, const std::string& where);

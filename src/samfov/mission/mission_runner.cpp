@@ -33,6 +33,7 @@
 #include "samfov/perception/target_tracker.hpp"
 #include "samfov/perception/tracked_detector.hpp"
 #include "samfov/render/scene_renderer.hpp"
+#include "samfov/sim/fault_injector.hpp"
 
 namespace samfov::mission {
 namespace {
@@ -170,7 +171,9 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   matchGainsToTruth(robot_spec, sim, gains);
   const bool suspended = sim_params.suspension.enabled;
   const bool use_imu = suspended && gains.platform.use_imu;
-  RobotInterface& robot = sim;
+  // Faults (scenario key `faults`) sit between the loop and the truth.
+  FaultInjector faulty(sim, truth, robot_spec.faults);
+  RobotInterface& robot = robot_spec.faults.empty() ? static_cast<RobotInterface&>(sim) : faulty;
   const double dt = robot.period();
 
   // Cameras: truth renders, belief perceives.
@@ -610,6 +613,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   result.hole_depth_m = scene.hole_depth_m;
   result.yaw_target_changes = planner ? planner->targetChanges() : 0;
   if (video) video->close();
+  if (!robot_spec.faults.empty()) result.notes.push_back(faultSummary(faulty, controller));
   if (recorder) {
     recorder->close();
     // The recorder ran inside the rendering stage; count it with the log and the video.

@@ -67,7 +67,7 @@ MissionSpec parseMission(const yaml::Node& root) {
   if (!root.isMap()) root.fail("expected a map of mission keys");
   root.requireOnlyKeys({// shared with scenarios
                         "description", "urdf", "mode", "controller", "initial_q_deg", "admittance",
-                        "gains", "model_error", "noise", "sim", "log_decimation",
+                        "gains", "model_error", "noise", "sim", "log_decimation", "faults",
                         // the mission's own
                         "scene", "cameras", "camera_rate_hz", "calibration_error", "fov",
                         "insertion", "timeout_s", "lost_timeout_s", "observe_s", "seed", "video"});

@@ -56,12 +56,63 @@ const char* toString(ControllerKind kind) {
   return kind == ControllerKind::kHierarchical ? "hierarchical" : "naive";
 }
 
+namespace {
+
+std::vector<Fault> parseFaults(const yaml::Node& list) {
+  if (!list.isSequence()) list.fail("expected a list of faults");
+  std::vector<Fault> faults;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const yaml::Node f = list.at(i);
+    f.requireOnlyKeys({"type", "at_s", "duration_s", "joint", "value", "rate"});
+    Fault fault;
+    const std::string type = f["type"].asString();
+    const FaultKind kinds[] = {FaultKind::kFrozenJoint, FaultKind::kNanReading,
+                               FaultKind::kSpike,       FaultKind::kDroppedPeriod,
+                               FaultKind::kTorqueLimit, FaultKind::kBaseStall};
+    bool known = false;
+    for (FaultKind k : kinds) {
+      if (type == toString(k)) {
+        fault.kind = k;
+        known = true;
+      }
+    }
+    if (!known) {
+      f["type"].fail(
+          "expected frozen_joint, nan_reading, spike, dropped_period, torque_limit or "
+          "base_stall, got '" +
+          type + "'");
+    }
+    fault.at_s = nonNegative(f, 0.0, "at_s");
+    fault.duration_s = nonNegative(f, 0.0, "duration_s");
+    if (f.has("joint")) {
+      fault.joint = f["joint"].asInt();
+      if (fault.joint < 0 || fault.joint >= kDof) f["joint"].fail("expected a joint index 0..7");
+    }
+    if (fault.kind == FaultKind::kSpike) {
+      fault.value = f["value"].asDouble();  // rad; required
+    } else if (fault.kind == FaultKind::kTorqueLimit) {
+      fault.value = f["value"].asDouble();
+      if (!(fault.value >= 0.0 && fault.value <= 1.0)) {
+        f["value"].fail("expected the torque limit's scale in [0, 1]");
+      }
+    } else if (f.has("value")) {
+      f["value"].fail("not used by a " + type + " fault");
+    }
+    fault.rate = f.getBool("rate", false);
+    if (fault.rate && fault.kind != FaultKind::kNanReading) f["rate"].fail("only for nan_reading");
+    faults.push_back(fault);
+  }
+  return faults;
+}
+
+}  // namespace
+
 Scenario parseScenario(const yaml::Node& root) {
   Scenario s;
   if (!root.isMap()) root.fail("expected a map of scenario keys");
   root.requireOnlyKeys({"description", "urdf", "mode", "controller", "duration_s", "initial_q_deg",
                         "base_yaw_target_deg", "yaw_step_at_s", "ee_target", "admittance", "gains",
-                        "model_error", "noise", "sim", "log_decimation"});
+                        "model_error", "noise", "sim", "log_decimation", "faults"});
   parseScenarioKeys(root, s);
   return s;
 }
@@ -267,6 +318,7 @@ void parseScenarioKeys(const yaml::Node& root, Scenario& s) {
     s.log_decimation = root["log_decimation"].asInt();
     if (s.log_decimation < 1) root["log_decimation"].fail("expected an integer >= 1");
   }
+  if (root.has("faults")) s.faults = parseFaults(root["faults"]);
 }
 
 Scenario loadScenario(const std::string& path) { return parseScenario(yaml::loadFile(path)); }

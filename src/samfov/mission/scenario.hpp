@@ -7,12 +7,14 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "samfov/control/robot_interface.hpp"
 #include "samfov/core/types.hpp"
 #include "samfov/core/yaml_util.hpp"
 #include "samfov/model/model_error.hpp"
 #include "samfov/sim/bullet_simulator.hpp"
+#include "samfov/sim/fault_injector.hpp"
 
 namespace samfov::mission {
 
@@ -86,6 +88,8 @@ struct Scenario {
   /// realisticSimParams() with the scenario's `sim:` keys, or SimParams() with `ideal: true`.
   SimParams truth = realisticSimParams();
   int log_decimation = 10;  // one log.csv row every this many 1 kHz control steps
+  /// Faults injected between the controller and the truth (fault_injector.hpp); empty: none.
+  std::vector<Fault> faults;
 
   static VectorN defaultInitialQ();
   bool nominalModel() const;

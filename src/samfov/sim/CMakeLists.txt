@@ -5,7 +5,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET_F64 REQUIRED IMPORTED_TARGET bullet-float64)
 samfov_add_module(sim
-  SOURCES bullet_simulator.cpp
+  SOURCES bullet_simulator.cpp fault_injector.cpp
   DEPS samfov::model samfov::control
   PRIVATE_DEPS PkgConfig::BULLET_F64)
 # Belt and braces: every TU of this target that includes Bullet must see the same precision.

@@ -31,3 +31,8 @@ add_test(NAME mission_campaign_quick
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/mission_campaign.py --seeds 1 --jobs 1
     --check 1 --samfov $<TARGET_FILE:samfov> --out ${PROJECT_BINARY_DIR}/mission_campaign_quick)
 set_tests_properties(mission_campaign_quick PROPERTIES LABELS integration TIMEOUT 900)
+# Fault injection (scenario key `faults`): each fault's reaction, both base modes.
+samfov_add_test(test_mission_faults
+  SOURCES test_faults.cpp
+  DEPS samfov::mission samfov::control samfov::sim samfov::model
+  LABELS integration TIMEOUT 300)
