@@ -22,6 +22,19 @@ if(SAMFOV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets of tests/fuzz (tools/fuzz.sh configures its own build dir with this on).
+# Every library gets the fuzzer's coverage instrumentation; only the fuzz_* programs link
+# libFuzzer's main. The normal build keeps the same sources as ctest replays of the corpora.
+option(SAMFOV_FUZZ "Build the libFuzzer targets of tests/fuzz with ASan+UBSan (clang only)" OFF)
+if(SAMFOV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SAMFOV_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -63,6 +76,8 @@ add_subdirectory(tools/samfov)
 if(SAMFOV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(SAMFOV_FUZZ)
+  add_subdirectory(tests/fuzz)  # without GoogleTest: the fuzz build needs only the targets
 endif()
 if(SAMFOV_BUILD_BENCHMARKS)
   add_subdirectory(tests/benchmarks)

@@ -32,6 +32,7 @@ foreach(kind unit integration)
     endif()
   endforeach()
 endforeach()
+add_subdirectory(fuzz)  # libFuzzer targets; in this build, ctest replays of their corpora
 add_subdirectory(install)  # the whole package from an install: every module, examples, data
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/package/CMakeLists.txt)
   add_subdirectory(package)
