@@ -319,11 +319,17 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
       const Eigen::Isometry3d T_W_root = trueTilt();
       for (int i = 0; i < 2; ++i) {
         CameraRig& rig = rigs[static_cast<std::size_t>(i)];
+        const CameraFaultEffect fault = cameraFaultAt(mission.camera_faults, i, t, camera_period);
+        if (fault.any()) ++result.camera_fault_frames;
+        if (fault.drop) continue;  // lost before perception: nothing arrives
         PendingFrame frame;
         frame.camera = i;
-        frame.exposure_ns = t_ns;
-        frame.deliver_step = k + std::lround(rig.spec.latency_s / dt);
-        frame.T_W_C_true = T_W_root * cameraPoseInWorld(truth, truth_data, q_true, rig.truth);
+        // What the robot believes the exposure time is, and when the frame arrives.
+        frame.exposure_ns =
+            t_ns + static_cast<std::int64_t>(std::llround(fault.timestamp_offset_s * 1e9));
+        frame.deliver_step = k + std::lround((rig.spec.latency_s + fault.extra_latency_s) / dt);
+        frame.T_W_C_true =
+            T_W_root * cameraPoseInWorld(truth, truth_data, q_true, rig.truth) * fault.T_C_Cfault;
         frame.tilt_belief = believedTilt(state);
         RenderOptions ro = loopRenderOptions();
         ro.supersample = rig.spec.supersample;
@@ -340,11 +346,17 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         frame.image = std::move(image_pool.back());
         image_pool.pop_back();
         renderer.render(rig.truth, frame.T_W_C_true, q_true, ro, frame.image.get());
+        if (fault.corrupt) {
+          corruptImage(frame.image->gray.data(), frame.image->width, frame.image->height, ro.seed);
+        }
         if (recorder) {
           recorder->addImage(exposure_index, t_ns, static_cast<std::size_t>(i), *frame.image,
                              frame.T_W_C_true, sim.platformTilt().roll, sim.platformTilt().pitch);
         }
-        pending.push_back(std::move(frame));
+        // In delivery order: a late frame lets later ones pass it (out of order).
+        auto at = pending.end();
+        while (at != pending.begin() && std::prev(at)->deliver_step > frame.deliver_step) --at;
+        pending.insert(at, std::move(frame));
       }
       ++exposure_index;
       next_exposure_step = std::lround(exposure_index * camera_period / dt);
@@ -398,6 +410,8 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
           cf.hole.axis_C = X.linear() * cf.hole.axis_C;
         }
         const auto fused = tracker.addFrame(cf);
+        ++result.frame_results[std::string("box_") + toString(fused.first)];
+        ++result.frame_results[std::string("hole_") + toString(fused.second)];
         const bool hole_accepted =
             fused.second == FrameResult::kAccepted || fused.second == FrameResult::kReinitialised;
         if (frame.camera == 1 && hole_accepted) ++cam1_hole_updates;
@@ -651,6 +665,8 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     j["peak_contact_force_N"] = result.peak_contact_force_N;
     j["retries"] = result.retries;
     j["camera_frames"] = result.camera_frames;
+    j["camera_fault_frames"] = result.camera_fault_frames;
+    j["frame_results"] = result.frame_results;
     j["hole_seen_cam0_frames"] = result.hole_seen_cam0_frames;
     j["false_hole_frames"] = result.false_hole_frames;
     j["yaw_target_changes"] = result.yaw_target_changes;

@@ -10,6 +10,7 @@
 /// Single-threaded and deterministic for a seed.
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,10 @@ struct MissionResult {
   double peak_contact_force_N = 0.0;  // true contact force on the peg (simulator)
   int retries = 0;
   int camera_frames = 0;
+  int camera_fault_frames = 0;  // exposures a camera fault acted on (camera_faults)
+  /// The tracker's answers to the fused frames: "box_<FrameResult>" and "hole_<FrameResult>"
+  /// counts ("box_accepted", "hole_no_joint_state", ...).
+  std::map<std::string, int> frame_results;
   int hole_seen_cam0_frames = 0;  // cam0 frames whose hole detection was accepted
   int false_hole_frames = 0;      // hole reported found more than 10 mm from the truth
   int yaw_target_changes = 0;

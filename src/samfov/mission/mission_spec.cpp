@@ -70,8 +70,10 @@ MissionSpec parseMission(const yaml::Node& root) {
                         "gains", "model_error", "noise", "sim", "log_decimation", "faults",
                         // the mission's own
                         "scene", "cameras", "camera_rate_hz", "calibration_error", "fov",
-                        "insertion", "timeout_s", "lost_timeout_s", "observe_s", "seed", "video"});
+                        "insertion", "timeout_s", "lost_timeout_s", "observe_s", "seed", "video",
+                        "camera_faults"});
   parseScenarioKeys(root, m.robot);
+  if (root.has("camera_faults")) m.camera_faults = parseCameraFaults(root["camera_faults"]);
   m.description = m.robot.description;
   m.scene_path = root.has("scene") ? existingPath(root, "scene") : defaultScenePath();
   m.cam0.calibration_path = defaultCameraPath("cam0");

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 
+#include "samfov/mission/camera_faults.hpp"
 #include "samfov/mission/scenario.hpp"
 
 namespace samfov::mission {
@@ -74,8 +75,10 @@ struct MissionSpec {
   double lost_timeout_s = 4.0;  // target lost this long in a state that needs it: give up
   double observe_s = 0.5;       // the box tracked this long before the view is optimised
   std::uint64_t seed = 1;       // seeds the noise, the model error, the calibration error
-  bool video = true;            // write run.mp4
-  int video_every = 2;          // one video frame every this many camera frames
+  /// Faults of the camera frames (camera_faults.hpp); the robot's own are robot.faults.
+  std::vector<CameraFault> camera_faults;
+  bool video = true;    // write run.mp4
+  int video_every = 2;  // one video frame every this many camera frames
 };
 
 /// Parses a mission from YAML (keys in datasets/missions/README.md). Paths are resolved against

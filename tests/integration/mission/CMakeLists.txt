@@ -36,3 +36,8 @@ samfov_add_test(test_mission_faults
   SOURCES test_faults.cpp
   DEPS samfov::mission samfov::control samfov::sim samfov::model
   LABELS integration TIMEOUT 300)
+# Camera faults in the mission (mission key camera_faults): 12 s of the default mission.
+samfov_add_test(test_mission_camera_faults
+  SOURCES test_camera_faults.cpp
+  DEPS samfov::mission
+  LABELS integration TIMEOUT 600)
