@@ -19,6 +19,11 @@ namespace {
 constexpr int kTagTotalBits = 10;
 constexpr int kTagBorderBits = 8;
 constexpr int kTag36h11Count = 587;
+// Bounds of a target file's sizes: a chessboard of up to 1000 x 1000 inner corners, squares and
+// tags up to 10 m, so that counts and extents stay far from int overflow and the memory limit.
+constexpr int kMaxChessboardCorners = 1000;
+constexpr double kMaxSizeM = 10.0;
+constexpr double kMaxSpacingRatio = 10.0;
 
 CalibrationTarget parseNode(const yaml::Node& root) {
   if (!root.isMap()) root.fail("expected a map with a `type` key");
@@ -30,9 +35,17 @@ CalibrationTarget parseNode(const yaml::Node& root) {
     target.rows = root["rows"].asInt();
     target.cols = root["cols"].asInt();
     target.square_m = root["square_m"].asDouble();
-    if (target.rows < 2) root["rows"].fail("expected at least 2 inner corners");
-    if (target.cols < 2) root["cols"].fail("expected at least 2 inner corners");
-    if (!(target.square_m > 0.0)) root["square_m"].fail("expected a positive size in metres");
+    const std::string corners =
+        "expected 2.." + std::to_string(kMaxChessboardCorners) + " inner corners, got ";
+    if (target.rows < 2 || target.rows > kMaxChessboardCorners) {
+      root["rows"].fail(corners + std::to_string(target.rows));
+    }
+    if (target.cols < 2 || target.cols > kMaxChessboardCorners) {
+      root["cols"].fail(corners + std::to_string(target.cols));
+    }
+    if (!(target.square_m > 0.0 && target.square_m <= kMaxSizeM)) {
+      root["square_m"].fail("expected a size in metres in (0, 10]");
+    }
   } else if (type == "aprilgrid") {
     root.requireOnlyKeys({"type", "rows", "cols", "tag_size_m", "spacing_ratio", "first_id"});
     target.type = TargetType::kAprilGrid;
@@ -41,11 +54,24 @@ CalibrationTarget parseNode(const yaml::Node& root) {
     target.tag_size_m = root["tag_size_m"].asDouble();
     target.spacing_ratio = root["spacing_ratio"].asDouble();
     target.first_id = root.getInt("first_id", 0);
-    if (target.rows < 1) root["rows"].fail("expected at least 1 tag");
-    if (target.cols < 1) root["cols"].fail("expected at least 1 tag");
-    if (!(target.tag_size_m > 0.0)) root["tag_size_m"].fail("expected a positive size in metres");
-    if (!(target.spacing_ratio >= 0.0)) root["spacing_ratio"].fail("expected a ratio >= 0");
-    if (target.first_id < 0 || target.first_id + target.rows * target.cols > kTag36h11Count) {
+    // At most tag36h11's 587 tags in all, so each of rows and cols is in 1..587.
+    const std::string tags = "expected 1.." + std::to_string(kTag36h11Count) +
+                             " tags (tag36h11 has " + std::to_string(kTag36h11Count) + "), got ";
+    if (target.rows < 1 || target.rows > kTag36h11Count) {
+      root["rows"].fail(tags + std::to_string(target.rows));
+    }
+    if (target.cols < 1 || target.cols > kTag36h11Count) {
+      root["cols"].fail(tags + std::to_string(target.cols));
+    }
+    if (!(target.tag_size_m > 0.0 && target.tag_size_m <= kMaxSizeM)) {
+      root["tag_size_m"].fail("expected a size in metres in (0, 10]");
+    }
+    if (!(target.spacing_ratio >= 0.0 && target.spacing_ratio <= kMaxSpacingRatio)) {
+      root["spacing_ratio"].fail("expected a ratio in [0, 10]");
+    }
+    const long long last_id =
+        static_cast<long long>(target.first_id) + static_cast<long long>(target.rows) * target.cols;
+    if (target.first_id < 0 || last_id > kTag36h11Count) {
       root["first_id"].fail(
           "expected ids first_id .. first_id + rows*cols - 1 within tag36h11's 0.." +
           std::to_string(kTag36h11Count - 1));
@@ -123,11 +149,14 @@ TargetTexture makeTargetTexture(const CalibrationTarget& target, double pixel_si
     pattern_w = (target.cols - 1) * target.tagPitch() + target.tag_size_m;
     pattern_h = (target.rows - 1) * target.tagPitch() + target.tag_size_m;
   }
-  tex.width = static_cast<int>(std::lround((pattern_w + 2.0 * margin_m) / pixel_size_m));
-  tex.height = static_cast<int>(std::lround((pattern_h + 2.0 * margin_m) / pixel_size_m));
-  if (tex.width <= 0 || tex.height <= 0 || tex.width * static_cast<double>(tex.height) > 4.0e8) {
+  // The size is checked in double before it becomes an int (no overflow on a huge target).
+  const double width = std::round((pattern_w + 2.0 * margin_m) / pixel_size_m);
+  const double height = std::round((pattern_h + 2.0 * margin_m) / pixel_size_m);
+  if (!(width >= 1.0 && height >= 1.0 && width * height <= 4.0e8)) {
     throw Error("makeTargetTexture", "texture size out of range (check pixel_size_m)");
   }
+  tex.width = static_cast<int>(width);
+  tex.height = static_cast<int>(height);
   tex.gray.assign(static_cast<std::size_t>(tex.width) * tex.height, 255);
   tex.T_texture_target = Eigen::Isometry3d::Identity();
   tex.T_texture_target.translation() =

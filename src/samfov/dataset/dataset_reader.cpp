@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/dataset/sensor_yaml.hpp"
 
 namespace samfov::dataset {
@@ -48,10 +49,12 @@ std::vector<std::string> splitCells(const std::string& line) {
   return cells;
 }
 
-/// False when the file cannot be opened.
-bool readRawCsv(const fs::path& path, RawCsv* csv) {
+/// Empty when read; otherwise why the file cannot be read (core/input_file.hpp).
+std::string readRawCsv(const fs::path& path, RawCsv* csv) {
+  const std::string unreadable = unreadableFileReason(path.string());
+  if (!unreadable.empty()) return unreadable;
   std::ifstream in(path);
-  if (!in) return false;
+  if (!in) return "cannot open";
   csv->file = path.string();
   std::string line;
   for (int number = 1; std::getline(in, line); ++number) {
@@ -65,7 +68,7 @@ bool readRawCsv(const fs::path& path, RawCsv* csv) {
       csv->rows.push_back({number, std::move(cells)});
     }
   }
-  return true;
+  return "";
 }
 
 /// Index of the first of `names` in the header, or -1.
@@ -159,11 +162,12 @@ bool readCamera(const fs::path& root, const std::string& name, bool required,
     return false;
   }
   RawCsv csv;
-  if (!readRawCsv(csv_path, &csv)) {
+  if (const std::string why = readRawCsv(csv_path, &csv); !why.empty()) {
     if (required) {
-      throw Error(csv_path.string(), "cannot open: expected data.csv (#timestamp [ns],filename)");
+      throw Error(csv_path.string(),
+                  "cannot read data.csv: " + why + " (expected #timestamp [ns],filename)");
     }
-    report.add(IssueReason::kMissingCsv, csv_path.string(), 0, "cannot open data.csv");
+    report.add(IssueReason::kMissingCsv, csv_path.string(), 0, "cannot read data.csv: " + why);
     return false;
   }
   const int t_col = findColumn(csv, {kTimestampColumn});
@@ -233,8 +237,9 @@ bool readOptionalCsv(const fs::path& root, const std::string& folder, const std:
     report.add(IssueReason::kMissingFolder, dir.string(), 0, "no " + folder + "/: " + without);
     return false;
   }
-  if (!readRawCsv(dir / "data.csv", csv)) {
-    report.add(IssueReason::kMissingCsv, (dir / "data.csv").string(), 0, "cannot open data.csv");
+  if (const std::string why = readRawCsv(dir / "data.csv", csv); !why.empty()) {
+    report.add(IssueReason::kMissingCsv, (dir / "data.csv").string(), 0,
+               "cannot read data.csv: " + why);
     return false;
   }
   return true;

@@ -11,6 +11,7 @@
 
 #include "samfov/core/csv.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 
 namespace samfov::eval {
 namespace {
@@ -199,6 +200,7 @@ void writeSequence(const std::string& dir, const SequenceResult& result) {
 SequenceResult readSequence(const std::string& dir) {
   SequenceResult result;
   const std::string json_path = dir + "/sequence.json";
+  requireReadableFile(json_path, "sequence.json (not a sequence folder of samfov eval?)");
   std::ifstream in(json_path);
   if (!in) throw Error(json_path, "cannot open (not a sequence folder of samfov eval)");
   nlohmann::json j;

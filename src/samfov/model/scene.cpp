@@ -35,6 +35,9 @@ std::array<Eigen::Vector3d, 4> tagCornersInBox(const TagMarker& tag) {
   return corners;
 }
 
+// The largest length a scene file may give (m): a lab, not a typo such as 1e300.
+constexpr double kMaxLengthM = 1000.0;
+
 Scene loadScene(const std::string& path) {
   const yaml::Node root = yaml::loadFile(path);
   root.requireOnlyKeys({"family", "floor", "box", "hole", "tags"});
@@ -48,6 +51,10 @@ Scene loadScene(const std::string& path) {
     scene.floor_z_m = floor.getDouble("z_m", 0.0);
     if (floor.has("size_m")) {
       const std::vector<double> s = floor["size_m"].asDoubles(2);
+      // Bounded like every scene length (kMaxLengthM), so the renderer's floor stays finite.
+      if (!(s[0] > 0.0 && s[1] > 0.0 && s[0] <= kMaxLengthM && s[1] <= kMaxLengthM)) {
+        floor["size_m"].fail("expected two positive sizes, at most 1000 m");
+      }
       scene.floor_size_m = {s[0], s[1]};
     }
   }
@@ -55,7 +62,9 @@ Scene loadScene(const std::string& path) {
   const yaml::Node box = root["box"];
   box.requireOnlyKeys({"size_m", "T_W_O"});
   scene.box_size_m = box["size_m"].asVector3();
-  if ((scene.box_size_m.array() <= 0.0).any()) box["size_m"].fail("expected positive sizes");
+  if ((scene.box_size_m.array() <= 0.0).any() || (scene.box_size_m.array() > kMaxLengthM).any()) {
+    box["size_m"].fail("expected positive sizes, at most 1000 m");
+  }
   scene.T_W_O = yaml::asPoseXyzRpyDeg(box["T_W_O"]);
 
   const yaml::Node hole = root["hole"];
@@ -66,6 +75,12 @@ Scene loadScene(const std::string& path) {
   scene.hole_rim_width_m = hole.getDouble("rim_width_m", scene.hole_rim_width_m);
   if (scene.hole_diameter_m <= 0.0) hole["diameter_m"].fail("expected a positive diameter");
   if (scene.hole_depth_m <= 0.0) hole["depth_m"].fail("expected a positive depth");
+  if (scene.hole_diameter_m > kMaxLengthM || scene.hole_depth_m > kMaxLengthM) {
+    hole.fail("expected diameter_m and depth_m at most 1000 m");
+  }
+  if (!(scene.hole_rim_width_m >= 0.0 && scene.hole_rim_width_m <= kMaxLengthM)) {
+    hole["rim_width_m"].fail("expected a width in [0, 1000] m");
+  }
   scene.hole_chamfer_m = hole.getDouble("chamfer_m", scene.hole_chamfer_m);
   if (hole.has("chamfer_m")) {
     // The material between the bore and the nearest side face of the box.
@@ -92,7 +107,9 @@ Scene loadScene(const std::string& path) {
     TagMarker tag;
     tag.id = t["id"].asInt();
     tag.size_m = t["size_m"].asDouble();
-    if (tag.size_m <= 0.0) t["size_m"].fail("expected a positive tag size");
+    if (tag.size_m <= 0.0 || tag.size_m > kMaxLengthM) {
+      t["size_m"].fail("expected a positive tag size, at most 1000 m");
+    }
     if (!ids.insert(tag.id).second) t["id"].fail("duplicate tag id " + std::to_string(tag.id));
     tag.T_O_tag = yaml::asPoseXyzRpyDeg(t["T_O_tag"]);
     scene.tags.push_back(tag);

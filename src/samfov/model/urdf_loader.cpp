@@ -3,12 +3,16 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/core/resources.hpp"
 
 namespace samfov {
@@ -70,8 +74,13 @@ class ChainBuilder {
                                "': missing <inertial> (every link moved by a joint needs one)");
       }
       inertia_[i].writeTo(model_.bodies[i]);
-      if (!(model_.bodies[i].mass > 0.0)) {
-        throw Error(file_, "link '" + model_.bodies[i].link_name + "': mass must be positive");
+      const Body& b = model_.bodies[i];
+      if (!(b.mass > 0.0)) {
+        throw Error(file_, "link '" + b.link_name + "': mass must be positive");
+      }
+      if (!std::isfinite(b.mass) || !b.com.allFinite() || !b.inertia_com.allFinite()) {
+        throw Error(file_, "link '" + b.link_name +
+                               "': the inertia of the links it carries is not finite (too large)");
       }
     }
     if (!desc_.joints.empty()) {
@@ -148,6 +157,9 @@ class ChainBuilder {
     b.joint_name = joint.name;
     b.link_name = child.name;
     b.T_parent_joint = T_parent_joint;
+    if (!T_parent_joint.matrix().allFinite()) {
+      throw Error(file_, "joint '" + joint.name + "': <origin>: expected finite numbers");
+    }
     b.axis = {joint.axis.x, joint.axis.y, joint.axis.z};
     if (b.axis.norm() < 1e-9) throw Error(file_, "joint '" + joint.name + "': zero <axis>");
     b.axis.normalize();
@@ -155,7 +167,9 @@ class ChainBuilder {
     b.limits = {joint.limits->lower, joint.limits->upper, joint.limits->effort,
                 joint.limits->velocity};
     if (!(b.limits.lower < b.limits.upper) || !(b.limits.effort > 0.0) ||
-        !(b.limits.velocity > 0.0)) {
+        !(b.limits.velocity > 0.0) || !std::isfinite(b.limits.lower) ||
+        !std::isfinite(b.limits.upper) || !std::isfinite(b.limits.effort) ||
+        !std::isfinite(b.limits.velocity)) {
       throw Error(file_, "joint '" + joint.name +
                              "': <limit> needs lower < upper and positive effort and velocity");
     }
@@ -174,10 +188,41 @@ class ChainBuilder {
     Eigen::Matrix3d I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
     const Eigen::Matrix3d R = T_body_inertial.linear();
-    if (!std::isfinite(in.mass) || in.mass < 0.0 || !I.allFinite()) {
-      throw Error(file_, "link '" + link.name + "': invalid <inertial>");
+    checkInertial(link.name, in.mass, I);
+    if (!T_body_inertial.matrix().allFinite()) {
+      throw Error(file_, "link '" + link.name + "': <inertial><origin>: expected finite numbers");
     }
     inertia_[body].add(in.mass, T_body_inertial.translation(), R * I * R.transpose());
+  }
+
+  // A rigid body's mass is finite and >= 0, and its inertia about the COM is a physical one: its
+  // principal moments are finite and >= 0 (> 0 with a mass: positive definite) and each is at
+  // most the sum of the other two (the triangle inequality).
+  void checkInertial(const std::string& link, double mass, const Eigen::Matrix3d& I) const {
+    const std::string where = "link '" + link + "': <inertial>: ";
+    if (!std::isfinite(mass) || mass < 0.0) {
+      throw Error(file_, where + "<mass value>: expected a finite number >= 0, got " +
+                             std::to_string(mass));
+    }
+    if (!I.allFinite()) throw Error(file_, where + "<inertia>: expected finite numbers");
+    const Eigen::Vector3d moments = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+    const double tolerance = 1e-9 * std::max(1.0, moments.cwiseAbs().maxCoeff());
+    std::ostringstream text;
+    text << " (principal moments " << moments[0] << ", " << moments[1] << ", " << moments[2] << ")";
+    const std::string values = text.str();
+    if (mass > 0.0 ? !(moments.minCoeff() > 0.0) : moments.minCoeff() < -tolerance) {
+      throw Error(file_, where + "<inertia>: expected a positive " +
+                             std::string(mass > 0.0 ? "definite" : "semi-definite") + " tensor" +
+                             values);
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (moments[k] > moments[(k + 1) % 3] + moments[(k + 2) % 3] + tolerance) {
+        throw Error(file_, where +
+                               "<inertia>: not a rigid body's: a principal moment exceeds the sum "
+                               "of the other two (triangle inequality)" +
+                               values);
+      }
+    }
   }
 
   void addCapsules(const urdf::Link& link, int body, const Eigen::Isometry3d& T_body_link) {
@@ -185,6 +230,11 @@ class ChainBuilder {
       if (!collision || !collision->geometry) continue;
       if (collision->geometry->type != urdf::Geometry::CYLINDER) continue;
       const auto& cylinder = static_cast<const urdf::Cylinder&>(*collision->geometry);
+      if (!std::isfinite(cylinder.radius) || !std::isfinite(cylinder.length) ||
+          cylinder.radius < 0.0 || cylinder.length < 0.0) {
+        throw Error(file_, "link '" + link.name +
+                               "': <collision><cylinder>: expected finite radius and length >= 0");
+      }
       model_.capsules.push_back({link.name, body, T_body_link * toIsometry(collision->origin),
                                  cylinder.radius, cylinder.length});
     }
@@ -204,10 +254,18 @@ class UrdfdomMessages : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
            int /*line*/) override {
-    if (level < console_bridge::CONSOLE_BRIDGE_LOG_ERROR || !first_error.empty()) return;
-    first_error = text;
-    for (char& c : first_error) {
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_ERROR) return;
+    std::string line = text;
+    for (char& c : line) {
       if (c == '\n' || c == '\r') c = ' ';
+    }
+    if (first_error.empty()) {
+      first_error = line;
+    } else if (first_error.find("Link [") == std::string::npos &&
+               first_error.find("Joint [") == std::string::npos &&
+               (line.find("Link [") != std::string::npos ||
+                line.find("Joint [") != std::string::npos)) {
+      first_error += " (" + line + ")";  // the element, which the first message may not name
     }
   }
   std::string first_error;
@@ -227,7 +285,9 @@ RobotModel loadUrdfString(const std::string& xml, const std::string& name,
   const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
   console_bridge::restorePreviousOutputHandler();
   console_bridge::setLogLevel(previous_level);
-  if (!urdf) {
+  // urdfdom may log an error (e.g. "Inertial: mass [nan] is not a float") and still return a
+  // model with the field left at zero: any logged error is an error.
+  if (!urdf || !messages.first_error.empty()) {
     throw Error(name, "malformed URDF: " + (messages.first_error.empty()
                                                 ? std::string("urdfdom could not parse it")
                                                 : messages.first_error));
@@ -239,6 +299,8 @@ RobotModel loadUrdf(const std::string& path) {
   const bool is_description = path.size() > 5 && path.compare(path.size() - 5, 5, ".yaml") == 0;
   const RobotDescription description =
       is_description ? loadRobotDescription(path) : robotDescriptionFor(path);
+  requireReadableFile(description.urdf,
+                      is_description ? "URDF file (urdf: of " + path + ")" : "URDF file");
   std::ifstream in(description.urdf);
   if (!in) {
     throw Error(description.urdf, is_description ? "cannot open URDF file (urdf: of " + path + ")"

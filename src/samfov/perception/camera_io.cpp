@@ -2,14 +2,33 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 
 #include <opencv2/core.hpp>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/core/yaml_util.hpp"
 
 namespace samfov {
 namespace {
+
+// OpenCV's FileStorage keeps both entries of a repeated key and fs[key] returns one of them, so
+// a duplicate would silently drop a value: refuse it, as yaml::loadFile does for samfov's YAML.
+void refuseDuplicateKeys(const cv::FileNode& node, const std::string& path,
+                         const std::string& prefix, int depth = 0) {
+  if (depth > 50) throw Error(path, prefix + ": nested too deeply");
+  if (!node.isMap()) return;
+  std::set<std::string> seen;
+  for (cv::FileNodeIterator it = node.begin(); it != node.end(); ++it) {
+    const cv::FileNode child = *it;
+    const std::string key = child.name();
+    const std::string field = prefix.empty() ? key : prefix + "." + key;
+    if (!seen.insert(key).second) throw Error(path, field + ": duplicate key");
+    // An !!opencv-matrix is a map of rows, cols, dt, data; the check covers it as well.
+    refuseDuplicateKeys(child, path, field, depth + 1);
+  }
+}
 
 cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key,
                    int rows, int cols, bool allow_transposed = false) {
@@ -37,13 +56,19 @@ cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std
   return out;
 }
 
-int readPositiveInt(const cv::FileStorage& fs, const std::string& path, const std::string& key) {
+// The largest image side a camera file may give (px): larger sizes are typos, and would have
+// the renderer and the detectors allocate gigabytes.
+constexpr int kMaxImageSide = 32768;
+
+int readImageSide(const cv::FileStorage& fs, const std::string& path, const std::string& key) {
   const cv::FileNode node = fs[key];
   if (node.empty() || node.isNone()) throw Error(path, key + ": missing");
-  if (!node.isInt()) throw Error(path, key + ": expected a positive integer");
+  const std::string expected = "expected an integer in 1.." + std::to_string(kMaxImageSide);
+  if (!node.isInt()) throw Error(path, key + ": " + expected);
   const int value = static_cast<int>(node);
-  if (value <= 0)
-    throw Error(path, key + ": expected a positive integer, got " + std::to_string(value));
+  if (value <= 0 || value > kMaxImageSide) {
+    throw Error(path, key + ": " + expected + ", got " + std::to_string(value));
+  }
   return value;
 }
 
@@ -69,26 +94,16 @@ void validateIntrinsics(const CameraModel& cam, const std::string& path) {
   }
 }
 
-}  // namespace
-
-CameraModel loadCameraCalibration(const std::string& path) {
-  {
-    std::ifstream probe(path);
-    if (!probe) throw Error(path, "cannot open calibration file");
+CameraModel readCameraFile(const cv::FileStorage& fs, const std::string& path) {
+  if (!fs.root().isMap()) {
+    throw Error(path, "expected a map of keys (image_width, image_height, camera_matrix, ...)");
   }
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
-      throw Error(path, "not an OpenCV FileStorage YAML file");
-    }
-  } catch (const cv::Exception& e) {
-    throw Error(path, "not an OpenCV FileStorage YAML file (" + std::string(e.err) + ")");
-  }
+  refuseDuplicateKeys(fs.root(), path, "");
   CameraModel cam;
   const cv::FileNode name = fs["camera_name"];
   if (!name.empty() && name.isString()) cam.name = static_cast<std::string>(name);
-  cam.width = readPositiveInt(fs, path, "image_width");
-  cam.height = readPositiveInt(fs, path, "image_height");
+  cam.width = readImageSide(fs, path, "image_width");
+  cam.height = readImageSide(fs, path, "image_height");
   const cv::Mat K = readMatrix(fs, path, "camera_matrix", 3, 3);
   if (std::abs(K.at<double>(0, 1)) > 1e-12 || std::abs(K.at<double>(1, 0)) > 1e-12 ||
       std::abs(K.at<double>(2, 0)) > 1e-12 || std::abs(K.at<double>(2, 1)) > 1e-12 ||
@@ -153,6 +168,23 @@ CameraModel loadCameraCalibration(const std::string& path) {
     }
   }
   return cam;
+}
+
+}  // namespace
+
+CameraModel loadCameraCalibration(const std::string& path) {
+  requireReadableFile(path, "calibration file");
+  cv::FileStorage fs;
+  try {
+    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
+      throw Error(path, "not an OpenCV FileStorage YAML file");
+    }
+    // OpenCV asserts (throws cv::Exception) on a node of an unexpected type: every one of those
+    // is a bad file, named as such.
+    return readCameraFile(fs, path);
+  } catch (const cv::Exception& e) {
+    throw Error(path, "not a valid OpenCV FileStorage camera file (" + std::string(e.err) + ")");
+  }
 }
 
 void requireExtrinsics(const CameraModel& cam, const std::string& path, const std::string& user,
@@ -230,8 +262,9 @@ std::vector<KalibrCamera> loadKalibrCamchain(const std::string& path) {
     for (std::size_t i = 0; i < d.size(); ++i) out.camera.distortion[i] = d[i];
     const std::vector<double> res = node["resolution"].asDoubles(2);
     if (!(res[0] >= 1.0) || !(res[1] >= 1.0) || res[0] != std::floor(res[0]) ||
-        res[1] != std::floor(res[1])) {
-      node["resolution"].fail("expected two positive integers [width, height]");
+        res[1] != std::floor(res[1]) || res[0] > kMaxImageSide || res[1] > kMaxImageSide) {
+      node["resolution"].fail("expected two integers [width, height] in 1.." +
+                              std::to_string(kMaxImageSide));
     }
     out.camera.width = static_cast<int>(res[0]);
     out.camera.height = static_cast<int>(res[1]);

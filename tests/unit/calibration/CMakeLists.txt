@@ -12,3 +12,5 @@ add_dependencies(calibration_bad_input_test samfov)  # runs the CLI for the part
 samfov_add_test(calibration_output_test SOURCES test_output_and_poses.cpp DEPS samfov::calibration)
 samfov_add_test(calibration_report_plots_test SOURCES test_report_plots.cpp
   DEPS samfov::calibration ${OpenCV_LIBS})
+samfov_add_test(calibration_target_bounds_test SOURCES test_target_bounds.cpp
+  DEPS samfov::calibration)

@@ -3,7 +3,7 @@ if(NOT TARGET apriltag::apriltag)
   find_package(apriltag REQUIRED)
 endif()
 samfov_add_test(test_perception_camera
-  SOURCES test_camera_model.cpp test_camera_io.cpp
+  SOURCES test_camera_model.cpp test_camera_io.cpp test_camera_file_bad_input.cpp
   DEPS samfov::perception ${OpenCV_LIBS})
 samfov_add_test(test_perception_apriltag
   SOURCES test_apriltag_real_data.cpp test_apriltag_synthetic.cpp test_bad_input.cpp
