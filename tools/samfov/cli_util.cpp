@@ -10,6 +10,9 @@
 #include "samfov/core/yaml_util.hpp"
 
 namespace samfov::cli {
+namespace {
+constexpr double kMaxJointValue = 1e6;
+}  // namespace
 
 VectorN parseJointVector(const std::string& text, const std::string& what, bool degrees) {
   std::string normalized = text;
@@ -26,6 +29,11 @@ VectorN parseJointVector(const std::string& text, const std::string& what, bool 
       throw Error(what, "'" + token + "' is not a number");
     }
     if (!std::isfinite(value)) throw Error(what, "'" + token + "' is not finite");
+    // Finite but huge (1e308) overflows the dynamics to inf: no joint turns a million rad (or
+    // deg, or per second).
+    if (std::abs(value) > kMaxJointValue) {
+      throw Error(what, "'" + token + "' is out of range (expected |value| <= 1e6)");
+    }
     values.push_back(value);
   }
   if (values.size() != static_cast<std::size_t>(kDof)) {

@@ -9,8 +9,8 @@
 
 namespace samfov::cli {
 
-/// Parses exactly kDof whitespace- or comma-separated finite numbers; `what` names the option in
-/// the error (e.g. "--q"). Scales by pi/180 when `degrees`.
+/// Parses exactly kDof whitespace- or comma-separated finite numbers (|x| <= 1e6); `what` names the
+/// option in the error (e.g. "--q"). Scales by pi/180 when `degrees`.
 VectorN parseJointVector(const std::string& text, const std::string& what, bool degrees);
 
 /// Refuses a joint vector outside the model's limits (inclusive): throws samfov::Error naming

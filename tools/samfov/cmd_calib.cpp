@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "option_checks.hpp"
 #include "samfov/calibration/calibration_report.hpp"
 #include "samfov/calibration/robot_poses.hpp"
 #include "samfov/core/error.hpp"
@@ -184,12 +185,16 @@ void addHandEyeOptions(CLI::App* sub, HandEyeCliOptions& o) {
   sub->add_flag("--no-refine", o.no_refine, "keep the closed form (no Ceres refinement)");
   sub->add_flag("--single-start", o.single_start,
                 "refine only from --method's closed form (default: from every method)");
-  sub->add_option("--huber-px", o.huber_px, "robust loss scale (px, default 1)");
-  sub->add_option("--pixel-sigma", o.pixel_sigma_px, "image point noise (px, default 0.5)");
+  sub->add_option("--huber-px", o.huber_px, "robust loss scale (px, default 1)")
+      ->check(positiveUpTo(100.0));
+  sub->add_option("--pixel-sigma", o.pixel_sigma_px, "image point noise (px, default 0.5)")
+      ->check(positiveUpTo(100.0));
   sub->add_option("--robot-sigma-deg", o.robot_sigma_deg,
-                  "robot pose rotation noise (deg, default 0.1; 0: poses exact)");
+                  "robot pose rotation noise (deg, default 0.1; 0: poses exact)")
+      ->check(numberIn(0.0, 90.0));
   sub->add_option("--robot-sigma-m", o.robot_sigma_m,
-                  "robot pose translation noise (m, default 0.001; 0: poses exact)");
+                  "robot pose translation noise (m, default 0.001; 0: poses exact)")
+      ->check(numberIn(0.0, 10.0));
   sub->add_flag("--quiet", o.quiet, "no progress lines");
 }
 
@@ -208,11 +213,14 @@ const Registrar registrar("calib", [](CLI::App& app) -> std::function<int()> {
   si->add_flag("--fix-aspect", intr->fix_aspect, "fx = fy");
   si->add_flag("--fix-k3", intr->fix_k3, "k3 = 0");
   si->add_flag("--refine", intr->refine, "Ceres refinement with a Huber loss after OpenCV");
-  si->add_option("--huber-px", intr->huber_px, "robust loss scale (px, default 1)");
+  si->add_option("--huber-px", intr->huber_px, "robust loss scale (px, default 1)")
+      ->check(positiveUpTo(100.0));
   si->add_option("--max-view-rms", intr->max_view_rms_px,
-                 "drop views whose RMS exceeds this (px) and solve again");
+                 "drop views whose RMS exceeds this (px) and solve again (0: keep all)")
+      ->check(numberIn(0.0, 1000.0));
   si->add_option("--subpix-window", intr->subpix_window,
-                 "cornerSubPix half window (px, default 11 as OpenCV's sample; 0: adaptive)");
+                 "cornerSubPix half window (px, default 11 as OpenCV's sample; 0: adaptive)")
+      ->check(numberIn(0, 100));
   si->add_option("--out", intr->out, "output calibration YAML")->required();
   si->add_option("--report", intr->report, "report folder");
   si->add_option("--name", intr->name, "camera_name in the YAML (default: --out's stem)");

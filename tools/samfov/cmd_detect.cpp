@@ -2,13 +2,16 @@
 // the hole) on image files, one JSON object per image (JSON lines).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 #include <iostream>
 #include <memory>
+#include <new>
 #include <optional>
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "option_checks.hpp"
 #include "samfov/core/error.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
@@ -211,17 +214,29 @@ int runDetect(DetectOptions opt) {
   if (camera && opt.params.refine_corners)
     detector.setLensUndistortion(lensUndistortionOf(*camera));
   int failures = 0;
+  // One error line per bad image, whatever noticed it (the reader, OpenCV, the detector); the
+  // rest of the batch goes on and the exit code is 1.
   for (const std::string& path : opt.images) {
     nlohmann::ordered_json line;
+    std::string error;
     try {
       line = processImage(path, detector, camera, opt.tag_size, scene, T_W_C);
     } catch (const Error& e) {
+      error = e.what();
+    } catch (const cv::Exception& e) {
+      error = path + ": OpenCV: " + e.err;
+    } catch (const std::bad_alloc&) {
+      error = path + ": out of memory";
+    }
+    if (!error.empty()) {
       ++failures;
+      for (char& c : error) {
+        if (c == '\n' || c == '\r') c = ' ';
+      }
       if (opt.json) {
-        std::cout << nlohmann::ordered_json{{"image", path}, {"error", e.what()}}.dump()
-                  << std::endl;
+        std::cout << nlohmann::ordered_json{{"image", path}, {"error", error}}.dump() << std::endl;
       } else {
-        std::cerr << "samfov detect: error: " << e.what() << "\n";
+        std::cerr << "samfov detect: error: " << error << "\n";
       }
       continue;
     }
@@ -240,16 +255,20 @@ const Registrar registrar("detect", [](CLI::App& app) -> std::function<int()> {
       "detect", "AprilTag detection (tag poses, box pose and hole with a camera and scene)");
   sub->add_option("images", opt->images, "image files (PNG, JPEG, ...)")->required();
   sub->add_option("--family", opt->params.family, "tag family (default tag36h11)");
-  sub->add_option("--decimate", opt->params.decimate, "quad_decimate, >= 1 (default 2)");
-  sub->add_option("--sigma", opt->params.sigma, "quad_sigma, Gaussian blur, >= 0 (default 0)");
-  sub->add_option("--threads", opt->params.threads, "detector threads (default 1)");
+  sub->add_option("--decimate", opt->params.decimate, "quad_decimate (default 2)")
+      ->check(numberIn(1.0, 16.0));
+  sub->add_option("--sigma", opt->params.sigma, "quad_sigma, Gaussian blur (default 0)")
+      ->check(numberIn(0.0, 20.0));
+  sub->add_option("--threads", opt->params.threads, "detector threads (default 1)")
+      ->check(numberIn(1, 64));
   sub->add_option("--refine-edges", opt->refine_edges, "on|off (default on)");
   sub->add_option("--refine-corners", opt->refine_corners,
                   "on|off: sub-pixel edge-line corner refinement (default off: "
                   "libapriltag's raw corners)");
   sub->add_option("--camera", opt->camera, "OpenCV FileStorage calibration (calib/cam0.yaml)");
   sub->add_option("--tag-size", opt->tag_size,
-                  "tag size in metres (black square edge), for T_C_tag");
+                  "tag size in metres (black square edge), for T_C_tag")
+      ->check(positiveUpTo(10.0));
   sub->add_option("--scene", opt->scene, "scene file (models/scene.yaml): box pose and hole");
   sub->add_option("--q", opt->q_text,
                   "joint angles (8 values) at the exposure: adds world-frame box and hole");

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "command.hpp"
+#include "option_checks.hpp"
 #include "samfov/control/controller_gains_io.hpp"
 #include "samfov/core/error.hpp"
 #include "samfov/dataset/dataset_reader.hpp"
@@ -272,12 +273,11 @@ const Registrar registrar("eval", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--camera", opt->cameras,
                   "camera files used where a sensor.yaml is missing or names no mount (default "
                   "calib/cam0.yaml calib/cam1.yaml)");
-  sub->add_option("--jobs", opt->jobs, "sequences evaluated in parallel")
-      ->check(CLI::Range(1, 256));
+  sub->add_option("--jobs", opt->jobs, "sequences evaluated in parallel")->check(numberIn(1, 256));
   sub->add_option("--shard", opt->shard, "evaluate shard I of N (every N-th sorted sequence)");
   sub->add_option("--fov-every", opt->fov_every,
                   "the FoV optimizer on every N-th cam0 frame (0: never)")
-      ->check(CLI::Range(0, 1000000));
+      ->check(numberIn(0, 1000000));
   sub->add_flag("--no-plot", opt->no_plot, "skip the matplotlib plots");
   sub->add_flag("--quiet", opt->quiet, "no progress on stderr");
   CLI::App* merge = sub->add_subcommand(

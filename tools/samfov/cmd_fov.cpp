@@ -16,7 +16,9 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "option_checks.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/core/resources.hpp"
 #include "samfov/fov/fov_optimizer.hpp"
 #include "samfov/model/scene.hpp"
@@ -79,6 +81,7 @@ Eigen::Vector3d vectorFromJson(const nlohmann::json& j, const std::string& where
 /// The box and the hole in W from one `samfov detect --json --scene ... --q ...` line (the
 /// scene gives the box geometry and tag layout).
 fov::ViewTargets targetsFromDetectJson(const std::string& path, const Scene& layout) {
+  requireReadableFile(path, "targets file");
   std::ifstream in(path);
   if (!in) throw Error(path, "cannot open the targets file");
   std::string line, text;
@@ -365,7 +368,9 @@ const Registrar registrar("fov", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--calib", opt->calib, "cam0 calibration with T_B_C (default: calib/cam0.yaml)");
   sub->add_option("--config", opt->config, "FoV config (default: models/fov/default.yaml)");
   sub->add_option("--joystick-frame", opt->joystick_frame, "world | base (overrides the config)");
-  sub->add_option("--sweep", opt->sweep_deg, "add the objective every STEP_DEG over the yaw range");
+  sub->add_option("--sweep", opt->sweep_deg,
+                  "add the objective every STEP_DEG over the yaw range (>= 0.01; 0: no sweep)")
+      ->check(numberIn(0.0, 360.0));
   sub->add_option("--render", opt->render_dir,
                   "write cam0's rendered views at the current yaw and at psi* (detections drawn) "
                   "to DIR, and sweep.png with --sweep");

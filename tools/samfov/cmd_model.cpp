@@ -7,9 +7,11 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "option_checks.hpp"
 #include "samfov/core/error.hpp"
 #include "samfov/model/dynamics.hpp"
 #include "samfov/model/inverse_kinematics.hpp"
@@ -26,7 +28,9 @@ struct ModelOptions {
   bool degrees = false;
   bool json = false;
   bool allow_outside_limits = false;
-  double hold_ee_yaw_deg = std::numeric_limits<double>::quiet_NaN();
+  /// Given only with --hold-ee-yaw (its count, not a NaN sentinel: NaN is refused like any bad
+  /// value).
+  std::optional<double> hold_ee_yaw_deg;
   bool q_only = false;
 };
 
@@ -64,11 +68,11 @@ int runModel(const ModelOptions& opt) {
                                          : parseJointVector(opt.qd_text, "--qd", opt.degrees);
   RobotData data;
   nlohmann::json ik_json;
-  if (!std::isnan(opt.hold_ee_yaw_deg)) {
+  if (opt.hold_ee_yaw_deg) {
     // The arm configuration that keeps the tool tip of --q with the base turned to the given yaw
     // (the self-motion of the secondary task), from --q's branch.
     const JointLimits& yaw_limits = model.bodies[0].limits;
-    const double yaw = opt.hold_ee_yaw_deg * M_PI / 180.0;
+    const double yaw = *opt.hold_ee_yaw_deg * M_PI / 180.0;
     if (!(yaw >= yaw_limits.lower && yaw <= yaw_limits.upper)) {
       throw Error("--hold-ee-yaw", "expected a base yaw within the joint limits [" +
                                        std::to_string(yaw_limits.lower * 180.0 / M_PI) + ", " +
@@ -83,11 +87,11 @@ int runModel(const ModelOptions& opt) {
     const IkResult r = solveFramePoseIk(model, data, model.ee_frame, T_W_E_held, q_init, ik);
     if (r.status != IkStatus::kConverged) {
       throw Error("--hold-ee-yaw", "the arm cannot keep the tool tip at base yaw " +
-                                       std::to_string(opt.hold_ee_yaw_deg) + " deg (left " +
+                                       std::to_string(*opt.hold_ee_yaw_deg) + " deg (left " +
                                        std::to_string(r.position_error_m) + " m)");
     }
     q = r.q;
-    ik_json = {{"yaw_deg", opt.hold_ee_yaw_deg},
+    ik_json = {{"yaw_deg", *opt.hold_ee_yaw_deg},
                {"position_error_m", r.position_error_m},
                {"rotation_error_rad", r.rotation_error_rad},
                {"iterations", r.iterations}};
@@ -185,11 +189,17 @@ const Registrar registrar("model", [](CLI::App& app) -> std::function<int()> {
   sub->add_flag("--deg", opt->degrees, "read --q and --qd in degrees");
   sub->add_flag("--allow-outside-limits", opt->allow_outside_limits, kAllowOutsideLimitsHelp);
   sub->add_flag("--json", opt->json, "print one JSON object");
-  sub->add_option("--hold-ee-yaw", opt->hold_ee_yaw_deg,
-                  "turn the base to this yaw (deg) and reconfigure the arm so the tool tip keeps "
-                  "its --q pose (inverse kinematics); then print for that configuration");
+  auto hold_ee_yaw_deg = std::make_shared<double>(0.0);
+  CLI::Option* hold_ee_yaw =
+      sub->add_option("--hold-ee-yaw", *hold_ee_yaw_deg,
+                      "turn the base to this yaw (deg) and reconfigure the arm so the tool tip "
+                      "keeps its --q pose (inverse kinematics); then print for that configuration")
+          ->check(numberIn(-360.0, 360.0));
   sub->add_flag("--q-only", opt->q_only, "print only q (deg with --deg), e.g. for render --q");
-  return [opt] { return runModel(*opt); };
+  return [opt, hold_ee_yaw, hold_ee_yaw_deg] {
+    if (hold_ee_yaw->count() > 0) opt->hold_ee_yaw_deg = *hold_ee_yaw_deg;
+    return runModel(*opt);
+  };
 });
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "option_checks.hpp"
 #include "samfov/core/error.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
@@ -156,15 +157,15 @@ const Registrar registrar("render", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--labels-colour", opt->labels_colour, "label image in colour, for people");
   sub->add_option("--depth", opt->depth, "depth image, 16-bit PNG in millimetres");
   sub->add_option("--noise", opt->render.noise_std, "Gaussian noise std, grey levels")
-      ->check(CLI::Range(0.0, 100.0));
-  sub->add_option("--seed", opt->render.seed, "noise seed");
-  sub->add_option("--exposure", opt->render.exposure, "exposure gain")
-      ->check(CLI::Range(0.0, 100.0));
+      ->check(numberIn(0.0, 100.0));
+  sub->add_option("--seed", opt->render.seed, "noise seed")->check(numberIn(0, 1e15));
+  sub->add_option("--exposure", opt->render.exposure, "exposure gain")->check(numberIn(0.0, 100.0));
   sub->add_option("--blur", opt->render.motion_blur_px, "motion blur length, px")
-      ->check(CLI::Range(0.0, 200.0));
-  sub->add_option("--blur-angle", opt->render.motion_blur_angle_rad, "motion blur direction, rad");
-  sub->add_option("--supersample", opt->render.supersample, "supersampling factor k (1..8)")
-      ->check(CLI::Range(1, 8));
+      ->check(numberIn(0.0, 200.0));
+  sub->add_option("--blur-angle", opt->render.motion_blur_angle_rad, "motion blur direction, rad")
+      ->check(numberIn(-2.0 * M_PI, 2.0 * M_PI));
+  sub->add_option("--supersample", opt->render.supersample, "supersampling factor k")
+      ->check(numberIn(1, 8));
   sub->add_flag("--no-distort", opt->no_distort, "render the pinhole image (no lens distortion)");
   sub->add_flag("--no-robot", opt->no_robot, "do not draw the arm");
   return [opt] { return runRender(*opt); };

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "option_checks.hpp"
 #include "record_options.hpp"
 #include "samfov/mission/mission_runner.hpp"
 #include "samfov/mission/mission_spec.hpp"
@@ -98,7 +99,7 @@ const Registrar registrar("run", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--seed", opt->seed,
                   "re-seed every random source (noise, model and "
                   "calibration error)")
-      ->check(CLI::Range(0L, 1000000000L));
+      ->check(numberIn(0, 1000000000));
   sub->add_flag("--no-fov", opt->no_fov, "hold the yaw (the FoV optimizer off)");
   sub->add_flag("--no-video", opt->no_video, "skip run.mp4");
   sub->add_flag("--no-plot", opt->no_plot, "skip the matplotlib plots");

@@ -1,9 +1,15 @@
 #include <glog/logging.h>
+#include <yaml-cpp/exceptions.h>
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 #include <algorithm>
+#include <filesystem>
+#include <ios>
 #include <iostream>
 #include <map>
+#include <new>
 
 #include "command.hpp"
 #include "samfov/core/error.hpp"
@@ -15,6 +21,64 @@ std::vector<CommandEntry>& commandRegistry() {
   return registry;
 }
 }  // namespace samfov::cli
+
+namespace {
+
+// A message on one line: newlines (OpenCV's, CLI11's) become spaces, trailing blanks go.
+std::string oneLine(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  }
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+// "samfov calib hand-eye": the subcommands parsed so far (also after a failed parse).
+std::string commandName(const CLI::App& app) {
+  std::string name = "samfov";
+  const CLI::App* current = &app;
+  while (true) {
+    const auto subs = current->get_subcommands();
+    if (subs.empty()) break;
+    current = subs.front();
+    name += " " + current->get_name();
+  }
+  return name;
+}
+
+// The one catch at the CLI boundary, called from a catch block. Exit codes (README, Errors and
+// exit codes): 1 for bad input, whichever library noticed it (samfov::Error, OpenCV, yaml-cpp,
+// nlohmann::json, the filesystem, a stream, memory); 2 for anything else, which is a bug.
+int reportCurrentException(const std::string& command) {
+  const std::string error = command + ": error: ";
+  try {
+    throw;
+  } catch (const samfov::Error& e) {
+    std::cerr << error << oneLine(e.what()) << "\n";
+  } catch (const cv::Exception& e) {
+    std::cerr << error << "OpenCV: " << oneLine(e.err) << " (in " << e.func << ")\n";
+  } catch (const YAML::Exception& e) {
+    std::cerr << error << "YAML: " << oneLine(e.what()) << "\n";
+  } catch (const nlohmann::json::exception& e) {
+    std::cerr << error << "JSON: " << oneLine(e.what()) << "\n";
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << error << oneLine(e.what()) << "\n";
+  } catch (const std::ios_base::failure& e) {
+    std::cerr << error << "I/O: " << oneLine(e.what()) << "\n";
+  } catch (const std::bad_alloc&) {
+    std::cerr << error << "out of memory (an input too large for this machine?)\n";
+  } catch (const std::exception& e) {
+    std::cerr << command << ": internal error (a bug, please report it): " << oneLine(e.what())
+              << "\n";
+    return 2;
+  } catch (...) {
+    std::cerr << command << ": internal error (a bug, please report it): unknown exception\n";
+    return 2;
+  }
+  return 1;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using samfov::cli::commandRegistry;
@@ -43,21 +107,21 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const samfov::Error& e) {
-    std::cerr << "samfov: error: " << e.what() << "\n";
+    // --help and --version exit 0 as CLI11 prints them; every other parse error (a bad or
+    // missing option, a value outside its range) is one line and exit 1, not CLI11's own codes.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    const std::string command = commandName(app);
+    std::cerr << command << ": error: " << oneLine(e.what()) << " (" << command << " --help)\n";
     return 1;
+  } catch (...) {
+    return reportCurrentException(commandName(app));
   }
   for (const CLI::App* sub : app.get_subcommands()) {
     const std::string name = sub->get_name();
     try {
       return runners.at(name)();
-    } catch (const samfov::Error& e) {
-      std::cerr << "samfov " << name << ": error: " << e.what() << "\n";
-      return 1;
-    } catch (const std::exception& e) {
-      std::cerr << "samfov " << name << ": internal error: " << e.what() << "\n";
-      return 2;
+    } catch (...) {
+      return reportCurrentException("samfov " + name);
     }
   }
   return 1;

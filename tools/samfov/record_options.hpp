@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "option_checks.hpp"
 #include "samfov/mission/loop_recorder.hpp"
 
 namespace samfov::cli {
@@ -17,14 +18,14 @@ inline void addRecordOptions(CLI::App* sub, mission::RecordSpec* spec, const std
   sub->add_option("--record", spec->dir, what);
   sub->add_option("--record-every", spec->image_every,
                   "record every N-th camera exposure of both cameras (default 1: every one)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(numberIn(1, 1000000));
   sub->add_option("--record-joints-every", spec->joint_every,
                   "one joints/ row every N control periods (default 1: 1 kHz)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(numberIn(1, 1000000));
   sub->add_option("--record-png-level", spec->png_compression,
                   "PNG compression of the recorded images, 0..9 (default 1; 9 is ~6 % smaller "
                   "on noisy images and ~5x slower)")
-      ->check(CLI::Range(0, 9));
+      ->check(numberIn(0, 9));
 }
 
 }  // namespace samfov::cli
