@@ -271,6 +271,39 @@ class UrdfdomMessages : public console_bridge::OutputHandler {
   std::string first_error;
 };
 
+// The deepest element nesting loadUrdfString accepts. urdfdom's XML parser recurses once per
+// level and overflows the stack (a segfault) on a few ten thousand; a URDF needs a handful.
+constexpr int kMaxXmlDepth = 100;
+
+// The element nesting depth of `xml`, counted without parsing (comments, CDATA, processing
+// instructions and declarations skipped); stops counting past `limit`.
+int xmlNestingDepth(const std::string& xml, int limit) {
+  int depth = 0, deepest = 0;
+  for (std::size_t i = xml.find('<'); i != std::string::npos && deepest <= limit;
+       i = xml.find('<', i + 1)) {
+    const auto skipTo = [&](const char* end) {
+      const std::size_t at = xml.find(end, i);
+      return at == std::string::npos ? xml.size() : at;
+    };
+    if (xml.compare(i, 4, "<!--") == 0) {
+      i = skipTo("-->");
+    } else if (xml.compare(i, 9, "<![CDATA[") == 0) {
+      i = skipTo("]]>");
+    } else if (xml.compare(i, 2, "<?") == 0 || xml.compare(i, 2, "<!") == 0) {
+      i = skipTo(">");
+    } else if (xml.compare(i, 2, "</") == 0) {
+      --depth;
+    } else {
+      const std::size_t close = xml.find('>', i);
+      if (close == std::string::npos) break;
+      if (xml[close - 1] != '/') deepest = std::max(deepest, ++depth);
+      i = close;
+    }
+    if (i >= xml.size()) break;
+  }
+  return deepest;
+}
+
 }  // namespace
 
 RobotModel loadUrdfString(const std::string& xml, const std::string& name,
@@ -278,6 +311,10 @@ RobotModel loadUrdfString(const std::string& xml, const std::string& name,
   // urdfdom reports why a parse failed (e.g. "Joint [a2] is of type REVOLUTE but it does not
   // specify limits") only through console_bridge. Collect that instead of printing it, so the one
   // error line names the file and the element.
+  if (xmlNestingDepth(xml, kMaxXmlDepth) > kMaxXmlDepth) {
+    throw Error(name, "malformed URDF: elements nested deeper than " +
+                          std::to_string(kMaxXmlDepth) + " levels");
+  }
   UrdfdomMessages messages;
   const console_bridge::LogLevel previous_level = console_bridge::getLogLevel();
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);

@@ -115,6 +115,17 @@ TEST(UrdfBadInputTest, NanElsewhereIsRefused) {
       {"bad.urdf", "malformed URDF"});
 }
 
+// 200000 nested elements crashed urdfdom's recursive XML parser (a stack overflow, SIGSEGV).
+TEST(UrdfBadInputTest, DeepNestingIsAnErrorNotACrash) {
+  std::string xml = "<?xml version=\"1.0\"?><!-- <a><a><a> --><robot name=\"x\">";
+  for (int i = 0; i < 200000; ++i) xml += "<a>";
+  for (int i = 0; i < 200000; ++i) xml += "</a>";
+  xml += "</robot>";
+  expectMentions(loadError(xml), {"bad.urdf", "nested deeper than 100"});
+  // The shipped URDF, with its comments and self-closing elements, is far from the limit.
+  EXPECT_EQ(loadError(samUrdfText()), "");
+}
+
 TEST(UrdfBadInputTest, DirectoryIsNamed) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / "samfov_urdf_bad_input_dir.urdf";
