@@ -1,5 +1,6 @@
 #include "samfov/perception/camera_io.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -94,6 +95,34 @@ void validateIntrinsics(const CameraModel& cam, const std::string& path) {
   }
 }
 
+// The deepest flow nesting ([ and {) a camera file may have. OpenCV's YAML parser recurses once
+// per level and overflows the stack (SIGSEGV) on a hundred thousand; a camera file needs two.
+constexpr int kMaxFlowDepth = 64;
+
+// The deepest nesting of [ and { in `path`, outside quotes and comments; stops past `limit`.
+int flowNestingDepth(const std::string& path, int limit) {
+  std::ifstream in(path, std::ios::binary);
+  int depth = 0, deepest = 0;
+  char quote = 0;
+  bool comment = false;
+  for (char c; deepest <= limit && in.get(c);) {
+    if (comment) {
+      comment = c != '\n';
+    } else if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 CameraModel readCameraFile(const cv::FileStorage& fs, const std::string& path) {
   if (!fs.root().isMap()) {
     throw Error(path, "expected a map of keys (image_width, image_height, camera_matrix, ...)");
@@ -174,6 +203,10 @@ CameraModel readCameraFile(const cv::FileStorage& fs, const std::string& path) {
 
 CameraModel loadCameraCalibration(const std::string& path) {
   requireReadableFile(path, "calibration file");
+  if (flowNestingDepth(path, kMaxFlowDepth) > kMaxFlowDepth) {
+    throw Error(path, "not a camera file: [ ] or { } nested deeper than " +
+                          std::to_string(kMaxFlowDepth) + " levels");
+  }
   cv::FileStorage fs;
   try {
     if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {

@@ -100,6 +100,18 @@ TEST_F(CameraFileBadInput, RootThatIsNotAMapIsNamed) {
   }
 }
 
+// 100000 nested [ crashed OpenCV's recursive YAML parser (SIGSEGV).
+TEST_F(CameraFileBadInput, DeepNestingIsAnErrorNotACrash) {
+  const std::string deep = write("deep.yaml", "%YAML:1.0\n---\na: " + std::string(100000, '[') +
+                                                  std::string(100000, ']') + "\n");
+  expectMentions(errorOf([&] { loadCameraCalibration(deep); }), {deep, "nested deeper than 64"});
+  // Brackets inside a comment or a quoted string do not count.
+  const std::string quoted =
+      write("quoted.yaml", kCalibration + "camera_name: \"" + std::string(100, '[') + "\"\n# " +
+                               std::string(100, '{') + "\n");
+  EXPECT_NO_THROW(loadCameraCalibration(quoted));
+}
+
 TEST_F(CameraFileBadInput, ImageSizeIsBounded) {
   std::string huge = kCalibration;
   huge.replace(huge.find("640"), 3, "2000000000");
