@@ -5,6 +5,8 @@
 // It ends at the requested simulated time. tools/soak.sh runs it.
 //
 //   samfov_soak MISSION.yaml --sim-hours H [--seed S] [--out soak.csv]
+#include <glog/logging.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -146,6 +148,9 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As in samfov's CLI: Ceres's solver terminations go to glog's ERROR stream; samfov checks
+  // every summary itself.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   try {
     return run(argc, argv);
   } catch (const samfov::Error& e) {
