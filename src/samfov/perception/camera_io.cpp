@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <set>
+#include <sstream>
 
 #include <opencv2/core.hpp>
 
@@ -14,62 +14,44 @@
 namespace samfov {
 namespace {
 
-// OpenCV's FileStorage keeps both entries of a repeated key and fs[key] returns one of them, so
-// a duplicate would silently drop a value: refuse it, as yaml::loadFile does for samfov's YAML.
-void refuseDuplicateKeys(const cv::FileNode& node, const std::string& path,
-                         const std::string& prefix, int depth = 0) {
-  if (depth > 50) throw Error(path, prefix + ": nested too deeply");
-  if (!node.isMap()) return;
-  std::set<std::string> seen;
-  for (cv::FileNodeIterator it = node.begin(); it != node.end(); ++it) {
-    const cv::FileNode child = *it;
-    const std::string key = child.name();
-    const std::string field = prefix.empty() ? key : prefix + "." + key;
-    if (!seen.insert(key).second) throw Error(path, field + ": duplicate key");
-    // An !!opencv-matrix is a map of rows, cols, dt, data; the check covers it as well.
-    refuseDuplicateKeys(child, path, field, depth + 1);
+// An !!opencv-matrix ({rows, cols, dt, data}) as a rows x cols CV_64F matrix of finite numbers.
+cv::Mat readMatrix(const yaml::Node& root, const std::string& key, int rows, int cols,
+                   bool allow_transposed = false) {
+  if (!root.has(key)) root.fail(key + ": missing");
+  const yaml::Node node = root[key];
+  if (!node.isMap() || !node.has("rows") || !node.has("cols") || !node.has("data")) {
+    node.fail("expected an !!opencv-matrix (rows, cols, dt, data)");
   }
-}
-
-cv::Mat readMatrix(const cv::FileStorage& fs, const std::string& path, const std::string& key,
-                   int rows, int cols, bool allow_transposed = false) {
-  const cv::FileNode node = fs[key];
-  if (node.empty() || node.isNone()) throw Error(path, key + ": missing");
-  cv::Mat m;
-  try {
-    node >> m;
-  } catch (const cv::Exception&) {
-    throw Error(path, key + ": expected an !!opencv-matrix");
+  node.requireOnlyKeys({"rows", "cols", "dt", "data"});
+  int r = node["rows"].asInt(), c = node["cols"].asInt();
+  const std::vector<double> data = node["data"].asDoubles();  // finite numbers
+  if (r < 1 || c < 1 || r > 16 || c > 16 || data.size() != static_cast<std::size_t>(r * c)) {
+    node.fail("expected rows x cols values in data, got " + std::to_string(data.size()));
   }
-  if (m.empty()) throw Error(path, key + ": expected an !!opencv-matrix");
-  if (allow_transposed && m.rows == cols && m.cols == rows) m = m.t();
-  if (m.rows != rows || m.cols != cols) {
-    throw Error(path, key + ": expected a " + std::to_string(rows) + "x" + std::to_string(cols) +
-                          " matrix, got " + std::to_string(m.rows) + "x" + std::to_string(m.cols));
+  cv::Mat m(r, c, CV_64F);
+  for (int i = 0; i < r * c; ++i) m.at<double>(i / c, i % c) = data[static_cast<std::size_t>(i)];
+  if (allow_transposed && r == cols && c == rows) {
+    m = m.t();
+    std::swap(r, c);
   }
-  cv::Mat out;
-  m.convertTo(out, CV_64F);
-  for (int r = 0; r < rows; ++r) {
-    for (int c = 0; c < cols; ++c) {
-      if (!std::isfinite(out.at<double>(r, c))) throw Error(path, key + ": non-finite entry");
-    }
+  if (r != rows || c != cols) {
+    node.fail("expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " +
+              std::to_string(r) + "x" + std::to_string(c));
   }
-  return out;
+  return m;
 }
 
 // The largest image side a camera file may give (px): larger sizes are typos, and would have
 // the renderer and the detectors allocate gigabytes.
 constexpr int kMaxImageSide = 32768;
 
-int readImageSide(const cv::FileStorage& fs, const std::string& path, const std::string& key) {
-  const cv::FileNode node = fs[key];
-  if (node.empty() || node.isNone()) throw Error(path, key + ": missing");
+int readImageSide(const yaml::Node& root, const std::string& key) {
+  if (!root.has(key)) root.fail(key + ": missing");
+  const yaml::Node node = root[key];
   const std::string expected = "expected an integer in 1.." + std::to_string(kMaxImageSide);
-  if (!node.isInt()) throw Error(path, key + ": " + expected);
-  const int value = static_cast<int>(node);
-  if (value <= 0 || value > kMaxImageSide) {
-    throw Error(path, key + ": " + expected + ", got " + std::to_string(value));
-  }
+  int value = 0;
+  if (!node.node.IsScalar() || !YAML::convert<int>::decode(node.node, value)) node.fail(expected);
+  if (value <= 0 || value > kMaxImageSide) node.fail(expected + ", got " + std::to_string(value));
   return value;
 }
 
@@ -95,45 +77,33 @@ void validateIntrinsics(const CameraModel& cam, const std::string& path) {
   }
 }
 
-// The deepest flow nesting ([ and {) a camera file may have. OpenCV's YAML parser recurses once
-// per level and overflows the stack (SIGSEGV) on a hundred thousand; a camera file needs two.
-constexpr int kMaxFlowDepth = 64;
-
-// The deepest nesting of [ and { in `path`, outside quotes and comments; stops past `limit`.
-int flowNestingDepth(const std::string& path, int limit) {
+// A camera file as OpenCV writes it, read with samfov's strict YAML (yaml-cpp): OpenCV's own
+// FileStorage parser throws std::length_error on some malformed files, hangs on others and
+// overflows the stack on deep nesting (tests/fuzz/regressions/camera_yaml). OpenCV's "%YAML:1.0"
+// first line is not YAML 1.2 and is dropped; duplicate keys are refused as in every samfov file.
+yaml::Node loadCameraYaml(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  int depth = 0, deepest = 0;
-  char quote = 0;
-  bool comment = false;
-  for (char c; deepest <= limit && in.get(c);) {
-    if (comment) {
-      comment = c != '\n';
-    } else if (quote != 0) {
-      if (c == quote) quote = 0;
-    } else if (c == '"' || c == '\'') {
-      quote = c;
-    } else if (c == '#') {
-      comment = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  if (yaml.rfind("%YAML:", 0) == 0) {
+    const std::size_t eol = yaml.find('\n');
+    yaml = eol == std::string::npos ? std::string() : "#" + yaml.substr(0, eol) + yaml.substr(eol);
   }
-  return deepest;
+  return yaml::loadString(yaml, path);
 }
 
-CameraModel readCameraFile(const cv::FileStorage& fs, const std::string& path) {
-  if (!fs.root().isMap()) {
-    throw Error(path, "expected a map of keys (image_width, image_height, camera_matrix, ...)");
+CameraModel readCameraFile(const yaml::Node& root, const std::string& path) {
+  if (!root.isMap()) {
+    root.fail("expected a map of keys (image_width, image_height, camera_matrix, ...)");
   }
-  refuseDuplicateKeys(fs.root(), path, "");
   CameraModel cam;
-  const cv::FileNode name = fs["camera_name"];
-  if (!name.empty() && name.isString()) cam.name = static_cast<std::string>(name);
-  cam.width = readImageSide(fs, path, "image_width");
-  cam.height = readImageSide(fs, path, "image_height");
-  const cv::Mat K = readMatrix(fs, path, "camera_matrix", 3, 3);
+  if (root.has("camera_name") && root["camera_name"].node.IsScalar()) {
+    cam.name = root["camera_name"].asString();
+  }
+  cam.width = readImageSide(root, "image_width");
+  cam.height = readImageSide(root, "image_height");
+  const cv::Mat K = readMatrix(root, "camera_matrix", 3, 3);
   if (std::abs(K.at<double>(0, 1)) > 1e-12 || std::abs(K.at<double>(1, 0)) > 1e-12 ||
       std::abs(K.at<double>(2, 0)) > 1e-12 || std::abs(K.at<double>(2, 1)) > 1e-12 ||
       std::abs(K.at<double>(2, 2) - 1.0) > 1e-12) {
@@ -145,34 +115,33 @@ CameraModel readCameraFile(const cv::FileStorage& fs, const std::string& path) {
   cam.cy = K.at<double>(1, 2);
   validateIntrinsics(cam, path);
 
-  const cv::FileNode dist_node = fs["distortion_coefficients"];
-  if (dist_node.empty() || dist_node.isNone())
-    throw Error(path, "distortion_coefficients: missing");
-  cv::Mat dist;
-  try {
-    dist_node >> dist;
-  } catch (const cv::Exception&) {
-    throw Error(path, "distortion_coefficients: expected an !!opencv-matrix");
-  }
-  const int count = static_cast<int>(dist.total());
-  if (dist.empty() || (dist.rows != 1 && dist.cols != 1) || (count != 4 && count != 5)) {
-    throw Error(path, "distortion_coefficients: expected 4 or 5 values k1 k2 p1 p2 [k3]");
-  }
-  dist = dist.reshape(1, 1);
-  dist.convertTo(dist, CV_64F);
-  for (int i = 0; i < count; ++i) {
-    cam.distortion[i] = dist.at<double>(0, i);
-    if (!std::isfinite(cam.distortion[i])) {
-      throw Error(path, "distortion_coefficients: non-finite entry");
+  // 1x4, 1x5, 4x1 or 5x1.
+  if (!root.has("distortion_coefficients")) root.fail("distortion_coefficients: missing");
+  const yaml::Node dist_node = root["distortion_coefficients"];
+  int count = 0;
+  for (int n : {4, 5}) {
+    for (bool column : {false, true}) {
+      if (!dist_node.isMap() || !dist_node.has("rows") || !dist_node.has("cols")) continue;
+      const yaml::Node rows = dist_node["rows"], cols = dist_node["cols"];
+      int r = 0, c = 0;
+      if (!YAML::convert<int>::decode(rows.node, r) || !YAML::convert<int>::decode(cols.node, c)) {
+        continue;
+      }
+      if (r == (column ? n : 1) && c == (column ? 1 : n)) count = n;
     }
   }
+  if (count == 0) {
+    dist_node.fail("expected an !!opencv-matrix of 4 or 5 values k1 k2 p1 p2 [k3]");
+  }
+  const cv::Mat dist = readMatrix(root, "distortion_coefficients", 1, count, true);
+  for (int i = 0; i < count; ++i) cam.distortion[i] = dist.at<double>(0, i);
 
-  const bool has_B = !fs["T_B_C"].empty() && !fs["T_B_C"].isNone();
-  const bool has_F = !fs["T_F_C"].empty() && !fs["T_F_C"].isNone();
+  const bool has_B = root.has("T_B_C");
+  const bool has_F = root.has("T_F_C");
   if (has_B && has_F) throw Error(path, "T_B_C and T_F_C: expected only one extrinsic");
   if (has_B || has_F) {
     const std::string key = has_B ? "T_B_C" : "T_F_C";
-    const cv::Mat T = readMatrix(fs, path, key, 4, 4);
+    const cv::Mat T = readMatrix(root, key, 4, 4);
     Eigen::Matrix4d T_e;
     for (int r = 0; r < 4; ++r) {
       for (int c = 0; c < 4; ++c) T_e(r, c) = T.at<double>(r, c);
@@ -180,10 +149,10 @@ CameraModel readCameraFile(const cv::FileStorage& fs, const std::string& path) {
     cam.T_mount_C = poseFromMatrix(T_e, path + ": " + key);
     cam.mount_frame = has_B ? "platform" : "lwr_flange";
   }
-  const cv::FileNode mount = fs["mount_frame"];
-  if (!mount.empty() && !mount.isNone()) {
-    if (!mount.isString()) throw Error(path, "mount_frame: expected a string");
-    const std::string value = static_cast<std::string>(mount);
+  if (root.has("mount_frame")) {
+    const yaml::Node mount = root["mount_frame"];
+    if (!mount.node.IsScalar()) mount.fail("expected a string");
+    const std::string value = mount.asString();
     if (value != "platform" && value != "lwr_flange") {
       throw Error(path, "mount_frame: expected 'platform' or 'lwr_flange', got '" + value + "'");
     }
@@ -203,21 +172,7 @@ CameraModel readCameraFile(const cv::FileStorage& fs, const std::string& path) {
 
 CameraModel loadCameraCalibration(const std::string& path) {
   requireReadableFile(path, "calibration file");
-  if (flowNestingDepth(path, kMaxFlowDepth) > kMaxFlowDepth) {
-    throw Error(path, "not a camera file: [ ] or { } nested deeper than " +
-                          std::to_string(kMaxFlowDepth) + " levels");
-  }
-  cv::FileStorage fs;
-  try {
-    if (!fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML)) {
-      throw Error(path, "not an OpenCV FileStorage YAML file");
-    }
-    // OpenCV asserts (throws cv::Exception) on a node of an unexpected type: every one of those
-    // is a bad file, named as such.
-    return readCameraFile(fs, path);
-  } catch (const cv::Exception& e) {
-    throw Error(path, "not a valid OpenCV FileStorage camera file (" + std::string(e.err) + ")");
-  }
+  return readCameraFile(loadCameraYaml(path), path);
 }
 
 void requireExtrinsics(const CameraModel& cam, const std::string& path, const std::string& user,

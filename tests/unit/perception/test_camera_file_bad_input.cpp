@@ -100,16 +100,37 @@ TEST_F(CameraFileBadInput, RootThatIsNotAMapIsNamed) {
   }
 }
 
-// 100000 nested [ crashed OpenCV's recursive YAML parser (SIGSEGV).
+// 100000 nested [ crashed OpenCV's recursive YAML parser (SIGSEGV); camera files are now read
+// with yaml-cpp, which refuses the depth.
 TEST_F(CameraFileBadInput, DeepNestingIsAnErrorNotACrash) {
   const std::string deep = write("deep.yaml", "%YAML:1.0\n---\na: " + std::string(100000, '[') +
                                                   std::string(100000, ']') + "\n");
-  expectMentions(errorOf([&] { loadCameraCalibration(deep); }), {deep, "nested deeper than 64"});
+  expectMentions(errorOf([&] { loadCameraCalibration(deep); }), {deep, "YAML syntax error"});
   // Brackets inside a comment or a quoted string do not count.
   const std::string quoted =
       write("quoted.yaml", kCalibration + "camera_name: \"" + std::string(100, '[') + "\"\n# " +
                                std::string(100, '{') + "\n");
   EXPECT_NO_THROW(loadCameraCalibration(quoted));
+}
+
+// tests/fuzz/regressions/camera_yaml: mangled copies of calib/*.yaml on which OpenCV's
+// FileStorage parser threw std::length_error (exit 2, "internal error") or looped for ever.
+TEST_F(CameraFileBadInput, FuzzedFilesAreErrorsNotHangsOrForeignExceptions) {
+  const fs::path dir = fs::path(SAMFOV_SOURCE_DIR) / "tests/fuzz/regressions/camera_yaml";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "no " << dir;
+  int files = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+    ++files;
+    try {
+      loadCameraCalibration(entry.path().string());
+    } catch (const Error&) {
+    }  // anything else fails the test; a hang hits ctest's timeout
+  }
+  EXPECT_GT(files, 0);
+  // A calib/ file mangled as the fuzzer did: a key inside a matrix and text after the data.
+  std::string mangled = kCalibration;
+  mangled.replace(mangled.find("   dt: d\n   data: [ 500."), 9, "   : flange (480\x18with\n");
+  EXPECT_THROW(loadCameraCalibration(write("mangled.yaml", mangled)), Error);
 }
 
 TEST_F(CameraFileBadInput, ImageSizeIsBounded) {
