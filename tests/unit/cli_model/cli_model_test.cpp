@@ -202,6 +202,26 @@ TEST(CliModelTest, JointLimitsAreCheckedInEveryCommandWithQ) {
   EXPECT_NE(warned.err.find("warning: --q: joint 1 'a1'"), std::string::npos) << warned.err;
 }
 
+// A camera file with intrinsics only (what `calib intrinsics` writes) is refused by every
+// command that places the camera on the robot, naming the missing key; never an identity pose.
+TEST(CliModelTest, IntrinsicsOnlyCameraFilesAreRefusedByName) {
+  const std::string path = ::testing::TempDir() + "samfov_cli_intrinsics_only.yaml";
+  std::ofstream(path) << "%YAML:1.0\n---\nimage_width: 1280\nimage_height: 960\n"
+                         "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                         "   data: [ 914., 0., 639.5, 0., 914., 479.5, 0., 0., 1. ]\n"
+                         "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n"
+                         "   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n";
+  const std::string out = ::testing::TempDir() + "samfov_cli_intrinsics_only.png";
+  const std::string q = " --deg --q \"0 0 -16.2 0 68.3 0 84.5 0\"";
+  expectOneErrorLine(runSamfov("render --camera cam0 --calib " + path + " --out " + out + q),
+                     "T_B_C: missing");
+  expectOneErrorLine(runSamfov("render --camera cam1 --calib " + path + " --out " + out + q),
+                     "T_F_C: missing");
+  expectOneErrorLine(runSamfov("fov --calib " + path + q), "missing");
+  expectOneErrorLine(runSamfov("detect " + out + " --camera " + path + q), "missing");
+  std::remove(path.c_str());
+}
+
 TEST(CliModelTest, BadInputGivesOneErrorLine) {
   expectOneErrorLine(runSamfov("model --q \"1 2 3 4 5 6 7\""), "--q");
   expectOneErrorLine(runSamfov("model --q \"1 2 3 4 5 6 7 8 9\""), "--q");
