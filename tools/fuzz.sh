@@ -55,7 +55,10 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DSAMFOV_BUILD_EXAMPLES=OFF >/dev/null
 fi
 build_targets=()
-for t in "${targets[@]}"; do build_targets+=("fuzz_$t"); done
+for t in "${targets[@]}"; do
+  [ -f "$root/tests/fuzz/${t}_fuzz.cpp" ] || { echo "fuzz.sh: no target '$t' (tests/fuzz/${t}_fuzz.cpp)" >&2; exit 1; }
+  build_targets+=("fuzz_$t")
+done
 [ "${SAMFOV_FUZZ_NO_BUILD:-0}" = 1 ] || cmake --build "$build" -j"$jobs" --target "${build_targets[@]}"
 
 # ---- run ---------------------------------------------------------------------------------------
@@ -70,6 +73,7 @@ fork_args=()
   fork_args=(-fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1)
 summary=()
 status=0
+triage=0
 for t in "${targets[@]}"; do
   work="$build/fuzz-work/$t"
   found="$root/tests/fuzz/regressions/$t"
@@ -85,19 +89,25 @@ for t in "${targets[@]}"; do
     -print_final_stats=1 -artifact_prefix="$found/" >"$work/fuzz.log" 2>&1)
   rc=$?
   set -e
+  # A run that never started (no program, a crash in the seeds) has no status lines.
   execs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/fuzz.log" | grep -o '[0-9]*$' |
-    tail -1)"
-  last="$(grep -E '^#[0-9]+' "$work/fuzz.log" | tail -1)"
+    tail -1 || true)"
+  last="$(grep -E '^#[0-9]+' "$work/fuzz.log" | tail -1 || true)"
   [ -z "$execs" ] && execs="$(sed -E 's/^#([0-9]+).*/\1/' <<<"$last")"
   cov="$(grep -o 'cov: [0-9]*' <<<"$last" | grep -o '[0-9]*' || true)"
   ft="$(grep -o 'ft: [0-9]*' <<<"$last" | grep -o '[0-9]*' || true)"
   crashes=$(($(find "$found" -type f | wc -l) - before))
-  [ "$crashes" -gt 0 ] && status=1
-  [ "$rc" -ne 0 ] && [ "$crashes" -eq 0 ] && status=1 && crashes="rc=$rc"
+  if [ "$crashes" -gt 0 ]; then
+    status=1
+    triage=1
+  elif [ "$rc" -ne 0 ]; then
+    status=1
+    crashes="rc=$rc"  # did not run to the end without leaving an input: see its fuzz.log
+  fi
   summary+=("$(printf '%-20s %8s s %12s %8s %8s %8s' "$t" "$seconds" "${execs:-?}" "${cov:-?}" \
     "${ft:-?}" "$crashes")")
 done
 printf '\n%-20s %10s %12s %8s %8s %8s\n' target time executions cov ft crashes
 printf '%s\n' "${summary[@]}"
-[ "$status" -ne 0 ] && echo "fuzz.sh: new inputs in tests/fuzz/regressions/<target>/: triage them (tests/fuzz/README.md)"
+[ "$triage" -ne 0 ] && echo "fuzz.sh: new inputs in tests/fuzz/regressions/<target>/: triage them (tests/fuzz/README.md)"
 exit "$status"
