@@ -26,6 +26,10 @@ bool sampleBilinear(const GrayImageView& image, double x, double y, double* valu
   return true;
 }
 
+/// libapriltag's tag coordinates of det->p[0..3].
+const std::array<Eigen::Vector2d, 4> kTagCorners = {
+    Eigen::Vector2d(-1, 1), Eigen::Vector2d(1, 1), Eigen::Vector2d(1, -1), Eigen::Vector2d(-1, -1)};
+
 /// A line n . p = c with |n| = 1.
 struct Line {
   Eigen::Vector2d n = Eigen::Vector2d::UnitX();
@@ -97,6 +101,87 @@ bool intersect(const Line& a, const Line& b, Eigen::Vector2d* p) {
   return true;
 }
 
+double normalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+/// The edge's position along `normal` from `p` (px): the centroid of the profile's gradient over
+/// a window of +-R centred on the edge itself. The window is re-centred on each new estimate until
+/// it stops moving: a window centred on a symmetric blur of a step gives the step exactly, however
+/// much of the blur it cuts off, while one centred elsewhere (on the current line, which is off
+/// by the input's error) is pulled towards its own centre, the more so the wider the blur.
+///
+/// The tag's next edges run parallel to this one a bit away on both sides (the border bit's inner
+/// edge against a white data bit, the white quiet zone's outer edge against the background), at
+/// w_plus along +normal and w_minus along -normal. Their blur reaches into the window with the
+/// opposite sign, unequally on the two sides, and pulls the centroid away from the nearer and
+/// stronger one. Their part of the gradient is taken out first: each is modelled as a Gaussian
+/// blur of a step between the levels at the bit centres on either side of it, with the blur
+/// measured from this edge's own steepest slope. w_plus, w_minus <= 0: no neighbours modelled.
+bool edgeOffset(const GrayImageView& image, const Eigen::Vector2d& p, const Eigen::Vector2d& normal,
+                double R, double h, int n_steps, double min_contrast, double w_plus, double w_minus,
+                std::vector<double>* profile, double* offset) {
+  auto at = [&](double s, double* v) {
+    const Eigen::Vector2d q = p + s * normal;
+    return sampleBilinear(image, q.x(), q.y(), v);
+  };
+  const bool neighbours = w_plus > 0.0 && w_minus > 0.0;
+  std::vector<double> diff(2 * n_steps);
+  double centre = 0.0;
+  for (int round = 0; round < 12; ++round) {
+    profile->resize(2 * n_steps + 1);
+    for (int j = -n_steps; j <= n_steps; ++j) {
+      if (!at(centre + j * h, &(*profile)[j + n_steps])) return false;
+    }
+    const double contrast = profile->back() - profile->front();
+    if (std::abs(contrast) < min_contrast) return false;
+    const double sign = contrast > 0.0 ? 1.0 : -1.0;
+    for (int j = 0; j < 2 * n_steps; ++j) diff[j] = (*profile)[j + 1] - (*profile)[j];
+    if (neighbours) {
+      double m_plus, m_minus, o_plus, o_minus;
+      if (at(centre + 0.5 * w_plus, &m_plus) && at(centre - 0.5 * w_minus, &m_minus) &&
+          at(centre + 1.5 * w_plus, &o_plus) && at(centre - 1.5 * w_minus, &o_minus)) {
+        // The blur: a Gaussian's steepest slope is its step over sqrt(2 pi) sigma (slope over
+        // 3 samples, against the noise).
+        double slope = 0.0;
+        for (int j = 1; j + 1 < 2 * n_steps; ++j) {
+          slope = std::max(slope, sign * (diff[j - 1] + diff[j] + diff[j + 1]) / (3.0 * h));
+        }
+        const double step = std::abs(m_plus - m_minus);
+        if (slope > 0.0 && step > min_contrast) {
+          const double sigma =
+              std::clamp(step / (std::sqrt(2.0 * M_PI) * slope), 0.3, 0.5 * R + 1.0);
+          // Each neighbour's step, integrated over each sample interval (steps under the
+          // contrast floor are left alone).
+          auto remove = [&](double amplitude, double x) {
+            if (!(std::abs(amplitude) >= min_contrast)) return;
+            double cdf0 = normalCdf((centre - n_steps * h - x) / sigma);
+            for (int j = 0; j < 2 * n_steps; ++j) {
+              const double cdf1 = normalCdf((centre + (j + 1 - n_steps) * h - x) / sigma);
+              diff[j] -= amplitude * (cdf1 - cdf0);
+              cdf0 = cdf1;
+            }
+          };
+          remove(o_plus - m_plus, centre + w_plus);
+          remove(m_minus - o_minus, centre - w_minus);
+        }
+      }
+    }
+    // Centroid of the gradient (its positive part in the step's direction).
+    double w_sum = 0.0, ws_sum = 0.0;
+    for (int j = 0; j < 2 * n_steps; ++j) {
+      const double w = std::max(0.0, sign * diff[j]);
+      w_sum += w;
+      ws_sum += w * ((j - n_steps) * h + 0.5 * h);
+    }
+    if (!(w_sum > 0.0)) return false;
+    const double step = ws_sum / w_sum;
+    centre += step;
+    if (!(std::abs(centre) <= R)) return false;
+    if (std::abs(step) < 1e-3) break;
+  }
+  *offset = centre;
+  return true;
+}
+
 }  // namespace
 
 CornerRefinementResult refineQuadCorners(const GrayImageView& image,
@@ -121,8 +206,14 @@ CornerRefinementResult refineQuadCorners(const GrayImageView& image,
   for (int iteration = 0; iteration < std::max(1, options.iterations); ++iteration) {
     std::array<Line, 4> lines;
     int edge_points = 0;
+    // The tag plane (quad = [-1, 1]^2, one bit = 2 / border_bits) to the fitting space.
+    const Eigen::Matrix3d H = homographyFromTagCorners(fit_corners);
+    const Eigen::Matrix3d H_inv = H.inverse();
+    const double bit_tag = 2.0 / std::max(1, options.border_bits);
     for (int e = 0; e < 4; ++e) {
       const Eigen::Vector2d q0 = fit_corners[e], q1 = fit_corners[(e + 1) % 4];
+      // Towards the tag's centre, in tag coordinates (the edge's midpoint is a unit axis).
+      const Eigen::Vector2d inward = -0.5 * (kTagCorners[e] + kTagCorners[(e + 1) % 4]);
       const Eigen::Vector2d p0 = toImage(q0), p1 = toImage(q1);
       const double length = (p1 - p0).norm();
       if (!(length > 4.0)) return result;
@@ -135,7 +226,7 @@ CornerRefinementResult refineQuadCorners(const GrayImageView& image,
       const double bit =
           std::abs(edge_normal.dot(opposite_mid - p0)) / std::max(1, options.border_bits);
       if (!(bit >= options.min_bit_px)) return result;
-      const double R = std::clamp(0.45 * bit, options.min_half_width_px, options.max_half_width_px);
+      const double R = std::clamp(0.35 * bit, options.min_half_width_px, options.max_half_width_px);
       // Keep the profiles clear of the neighbouring edges' blur near the corners.
       const double margin = R + 2.0;
       if (length <= 2.0 * margin + 2.0) return result;
@@ -154,25 +245,28 @@ CornerRefinementResult refineQuadCorners(const GrayImageView& image,
         if (!(tangent.norm() > 0.0)) continue;
         tangent.normalize();
         const Eigen::Vector2d normal(-tangent.y(), tangent.x());
-        profile.resize(2 * n_steps + 1);
-        bool inside = true;
-        for (int j = -n_steps; j <= n_steps && inside; ++j) {
-          const Eigen::Vector2d s = p + (j * h) * normal;
-          inside = sampleBilinear(image, s.x(), s.y(), &profile[j + n_steps]);
+        // The neighbouring edges one tag bit inside and outside, along this normal.
+        double w_plus = 0.0, w_minus = 0.0;
+        {
+          const Eigen::Vector3d g = H_inv * q.homogeneous();
+          if (std::abs(g.z()) > 1e-12) {
+            const Eigen::Vector2d tag = g.hnormalized();
+            const Eigen::Vector2d in =
+                toImage((H * (tag + bit_tag * inward).homogeneous()).hnormalized());
+            const Eigen::Vector2d out =
+                toImage((H * (tag - bit_tag * inward).homogeneous()).hnormalized());
+            const double d_in = normal.dot(in - p), d_out = normal.dot(out - p);
+            if (d_in * d_out < 0.0) {
+              w_plus = std::max(d_in, d_out);
+              w_minus = -std::min(d_in, d_out);
+            }
+          }
         }
-        if (!inside) continue;
-        const double contrast = profile.back() - profile.front();
-        if (std::abs(contrast) < options.min_contrast) continue;
-        const double sign = contrast > 0.0 ? 1.0 : -1.0;
-        // Centroid of the gradient (its positive part in the step's direction).
-        double w_sum = 0.0, ws_sum = 0.0;
-        for (int j = 0; j < 2 * n_steps; ++j) {
-          const double w = std::max(0.0, sign * (profile[j + 1] - profile[j]));
-          w_sum += w;
-          ws_sum += w * ((j - n_steps) * h + 0.5 * h);
+        double offset = 0.0;
+        if (!edgeOffset(image, p, normal, R, h, n_steps, options.min_contrast, w_plus, w_minus,
+                        &profile, &offset)) {
+          continue;
         }
-        if (!(w_sum > 0.0)) continue;
-        const double offset = ws_sum / w_sum;
         points.push_back(toFit(p + offset * normal));
       }
       if (points.size() < 6) return result;

@@ -8,6 +8,11 @@ samfov_add_test(test_perception_camera
 samfov_add_test(test_perception_apriltag
   SOURCES test_apriltag_real_data.cpp test_apriltag_synthetic.cpp test_bad_input.cpp
   DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag)
+# Corners on tag images that samfov's renderer did not draw (independent_tag_images.hpp).
+samfov_add_test(test_perception_independent_corners
+  SOURCES test_independent_tag_corners.cpp
+  DEPS samfov::perception apriltag::apriltag
+  TIMEOUT 300)
 samfov_add_test(test_perception_box
   SOURCES test_box_pose.cpp test_hole_consistency.cpp
   DEPS samfov::perception ${OpenCV_LIBS} apriltag::apriltag
