@@ -116,14 +116,12 @@ class PegInHoleTask {
   Eigen::Isometry3d T_W_E_ = Eigen::Isometry3d::Identity();  // last believed tool pose
 
   // observe / align bookkeeping
-  double box_seen_since_ = -1.0;
   int cam1_updates_at_align_ = 0;
   double align_confirmed_since_ = -1.0;
   bool descended_ = false;  // align: the final descent to align_height_m has begun
   bool cam1_confirmed_ = false;
   bool backing_off_ = false;  // align after a failed insert: the back-off move is under way
   double lost_since_ = -1.0;
-  MissionState resume_state_ = MissionState::kApproach;
 
   // insert
   double depth_ = 0.0;

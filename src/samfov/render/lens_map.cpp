@@ -105,7 +105,7 @@ RemapTable buildRemapTable(const LensMap& map) {
   constexpr double kOne = 1 << RemapTable::kWeightBits;
   // One axis: the lower tap (clamped so that it and the next one are inside 0..size-1) and the
   // weight of the next one, as GL's bilinear filter with clamp-to-edge at centre-based q.
-  auto axis = [kOne](double q, int size, int* i0, std::uint16_t* w) {
+  auto axis = [](double q, int size, int* i0, std::uint16_t* w) {
     const double f = std::floor(q);
     double frac = q - f;
     int lo = static_cast<int>(f);
