@@ -22,6 +22,17 @@ if(SAMFOV_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# ThreadSanitizer build (tools/check-sanitize.sh --thread runs the tests that use threads under
+# it). TSan cannot be combined with ASan, so this is a separate build folder.
+option(SAMFOV_SANITIZE_THREAD "Build with ThreadSanitizer (not together with SAMFOV_SANITIZE)" OFF)
+if(SAMFOV_SANITIZE_THREAD)
+  if(SAMFOV_SANITIZE)
+    message(FATAL_ERROR "SAMFOV_SANITIZE_THREAD and SAMFOV_SANITIZE exclude each other: use two build folders")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
 # libFuzzer targets of tests/fuzz (tools/fuzz.sh configures its own build dir with this on).
 # Every library gets the fuzzer's coverage instrumentation; only the fuzz_* programs link
 # libFuzzer's main. The normal build keeps the same sources as ctest replays of the corpora.
