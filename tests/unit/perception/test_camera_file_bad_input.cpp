@@ -37,7 +37,10 @@ distortion_coefficients: !!opencv-matrix
 class CameraFileBadInput : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(SAMFOV_BINARY_DIR) / "tests" / "camera_file_bad_input";
+    // One folder per test: ctest runs each TEST as its own process, in parallel.
+    dir_ = fs::path(SAMFOV_BINARY_DIR) / "tests" /
+           ("camera_file_bad_input_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "folder.yaml");
   }
