@@ -21,13 +21,28 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One folder per test process (ctest -j2 runs each TEST as its own process).
+std::vector<fs::path>& scratchDirs() {
+  static std::vector<fs::path> dirs;
+  return dirs;
+}
+
+// Removes the scratch folders when the test program ends.
+class RemoveScratch : public testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    for (const fs::path& dir : scratchDirs()) fs::remove_all(dir, ec);
+  }
+};
+testing::Environment* const kRemoveScratch = testing::AddGlobalTestEnvironment(new RemoveScratch);
+
+// One folder per test and process (ctest -j2 runs each TEST as its own process).
 fs::path scratch() {
   const testing::TestInfo* info = testing::UnitTest::GetInstance()->current_test_info();
   const fs::path dir =
       fs::temp_directory_path() / ("samfov_operator_input_" + std::string(info->test_suite_name()) +
                                    "_" + info->name() + "_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  if (fs::create_directories(dir)) scratchDirs().push_back(dir);
   return dir;
 }
 
