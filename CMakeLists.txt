@@ -75,7 +75,8 @@ endfunction()
 # Layers, bottom up (docs/architecture.md, Modules): a module uses only modules listed before it.
 # `render` (the offscreen GL renderer) is split out of `sim` so that perception and calibration
 # tests can render without Bullet, and the simulator without EGL.
-set(SAMFOV_MODULES core model control perception dataset render calibration fov eval sim mission)
+set(SAMFOV_MODULES core model control perception dataset render calibration fov eval sim mission
+  operator_input operator_web teleop)
 foreach(module ${SAMFOV_MODULES})
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/samfov/${module}/CMakeLists.txt)
     add_subdirectory(src/samfov/${module})

@@ -16,6 +16,9 @@ PACKAGES=(
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   # plots
   python3 python3-matplotlib python3-numpy
+  # teleoperation: game controllers (SDL2), the operator's web page (cpp-httplib), and the
+  # browser test (Debian's headless Chromium driven through ChromeDriver)
+  libsdl2-dev libcpp-httplib-dev chromium chromium-driver
 )
 
 missing=()

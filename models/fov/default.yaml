@@ -34,7 +34,8 @@ margins:
   joint_limit_deg: 2.865    # a predicted joint closer than this to a limit makes the yaw infeasible
   hinge_smoothing: 0.2      # width of the hinge's quadratic zone (normalised units)
 joystick:
-  frame: world              # world: W's x, y (the operator on the ground); base: the platform's
+  frame: world              # world: W's x, y (the operator on the ground); base: the platform's;
+                            # camera: cam0's x and -y (image right and up; teleop's camera frame)
 solver:
   grid_samples: 72          # coarse grid over [yaw_min_deg, yaw_max_deg] (full objective); 5 deg
                             # cells catch the 3-5 deg windows where one more tag is wholly seen

@@ -55,4 +55,5 @@ samfov_add_fuzz_target(targets_json SOURCES ${cli}/cli_util.cpp
   DEPS samfov::fov samfov::render samfov::perception samfov::model CLI11::CLI11
        nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 samfov_add_fuzz_target(image DEPS samfov::perception ${OpenCV_LIBS})
+samfov_add_fuzz_target(input_json DEPS samfov::operator_web)
 samfov_add_fuzz_target(input_script DEPS samfov::operator_input)

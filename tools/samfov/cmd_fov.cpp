@@ -238,13 +238,9 @@ int runFov(const FovCliOptions& opt) {
   fov::FovConfig config =
       fov::loadFovConfig(opt.config.empty() ? fov::defaultFovConfigPath() : opt.config);
   if (!opt.joystick_frame.empty()) {
-    if (opt.joystick_frame == "world") {
-      config.joystick_frame = fov::JoystickFrame::kWorld;
-    } else if (opt.joystick_frame == "base") {
-      config.joystick_frame = fov::JoystickFrame::kBase;
-    } else {
+    if (!fov::parseJoystickFrame(opt.joystick_frame, &config.joystick_frame)) {
       throw Error("--joystick-frame",
-                  "expected 'world' or 'base', got '" + opt.joystick_frame + "'");
+                  "expected 'world', 'base' or 'camera', got '" + opt.joystick_frame + "'");
     }
   }
   if (!std::isfinite(opt.sweep_deg) || opt.sweep_deg < 0.0 ||
@@ -367,7 +363,7 @@ const Registrar registrar("fov", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--urdf", opt->urdf, "URDF (default: models/sam.urdf)");
   sub->add_option("--calib", opt->calib, "cam0 calibration with T_B_C (default: calib/cam0.yaml)");
   sub->add_option("--config", opt->config, "FoV config (default: models/fov/default.yaml)");
-  sub->add_option("--joystick-frame", opt->joystick_frame, "world | base (overrides the config)");
+  sub->add_option("--joystick-frame", opt->joystick_frame, "world | base | camera (overrides the config)");
   sub->add_option("--sweep", opt->sweep_deg,
                   "add the objective every STEP_DEG over the yaw range (>= 0.01; 0: no sweep)")
       ->check(numberIn(0.0, 360.0));

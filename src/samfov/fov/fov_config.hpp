@@ -12,7 +12,12 @@ namespace samfov::fov {
 enum class JoystickFrame {
   kWorld,  // W's x and y (the default: the operator's frame on the ground)
   kBase,   // the platform's x and y (they turn with the yaw)
+  /// cam0's x and -y: the stick's right and up are the image's right and up at the image
+  /// centre, whatever the yaw (teleop's `camera` frame; the joystick terms are then ~0).
+  kCamera,
 };
+/// Parses "world", "base" or "camera"; false for anything else.
+bool parseJoystickFrame(const std::string& name, JoystickFrame* frame);
 const char* toString(JoystickFrame frame);
 
 struct FovWeights {

@@ -34,7 +34,22 @@ constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 }  // namespace
 
 const char* toString(JoystickFrame frame) {
-  return frame == JoystickFrame::kWorld ? "world" : "base";
+  switch (frame) {
+    case JoystickFrame::kWorld: return "world";
+    case JoystickFrame::kBase: return "base";
+    case JoystickFrame::kCamera: return "camera";
+  }
+  return "?";
+}
+
+bool parseJoystickFrame(const std::string& name, JoystickFrame* frame) {
+  for (JoystickFrame f : {JoystickFrame::kWorld, JoystickFrame::kBase, JoystickFrame::kCamera}) {
+    if (name == toString(f)) {
+      *frame = f;
+      return true;
+    }
+  }
+  return false;
 }
 
 FovConfig loadFovConfig(const std::string& path) {
@@ -91,12 +106,8 @@ FovConfig loadFovConfig(const std::string& path) {
     j.requireOnlyKeys({"frame"});
     if (j.has("frame")) {
       const std::string frame = j["frame"].asString();
-      if (frame == "world") {
-        c.joystick_frame = JoystickFrame::kWorld;
-      } else if (frame == "base") {
-        c.joystick_frame = JoystickFrame::kBase;
-      } else {
-        j["frame"].fail("expected 'world' or 'base', got '" + frame + "'");
+      if (!parseJoystickFrame(frame, &c.joystick_frame)) {
+        j["frame"].fail("expected 'world', 'base' or 'camera', got '" + frame + "'");
       }
     }
   }

@@ -247,6 +247,9 @@ void ViewObjective::compute(const VectorN& q, double psi_reference, ViewEvaluati
       const Eigen::Matrix3d R_W_B = framePose(model_, data_, model_.platform_frame).linear();
       ex = R_W_B.col(0);
       ey = R_W_B.col(1);
+    } else if (config_.joystick_frame == JoystickFrame::kCamera) {
+      ex = T_C_W.linear().row(0).transpose();   // x_C in W
+      ey = -T_C_W.linear().row(1).transpose();  // -y_C: image up
     }
     Eigen::Vector2d uv;
     Eigen::Matrix<double, 2, 3> J_uv_p;
