@@ -10,13 +10,13 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <random>
 
 #include <nlohmann/json.hpp>
 
 #include "samfov/core/error.hpp"
 #include "samfov/fov/fov_config.hpp"
 #include "samfov/fov/yaw_planner.hpp"
+#include "samfov/mission/camera_rig.hpp"
 #include "samfov/mission/closed_loop_runner.hpp"
 #include "samfov/mission/loop_recorder.hpp"
 #include "samfov/mission/loop_setup.hpp"
@@ -26,10 +26,8 @@
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/box_pose.hpp"
-#include "samfov/perception/camera_io.hpp"
 #include "samfov/perception/camera_mount.hpp"
 #include "samfov/perception/hole_detector.hpp"
-#include "samfov/perception/tag_corner_refinement.hpp"
 #include "samfov/perception/target_tracker.hpp"
 #include "samfov/perception/tracked_detector.hpp"
 #include "samfov/render/scene_renderer.hpp"
@@ -45,20 +43,6 @@ double since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// One camera as the simulation (truth) and the robot (belief) see it.
-struct CameraRig {
-  std::string name;
-  CameraModel truth;
-  CameraModel belief;  // the calibration the estimator uses (with the unknown error)
-  CameraSensorSpec spec;
-  std::unique_ptr<TrackedTagDetector> detector;
-  // The last perceived frame, for the log and the video.
-  std::vector<TagDetection> tags;
-  BoxPose box;
-  HoleDetection hole;
-  bool hole_false = false;
-};
-
 /// A frame exposed but not yet delivered (sensor latency).
 struct PendingFrame {
   int camera = 0;
@@ -69,42 +53,6 @@ struct PendingFrame {
   /// The IMU's tilt at the exposure (the joint states are interpolated there too).
   Eigen::Isometry3d tilt_belief = Eigen::Isometry3d::Identity();
 };
-
-/// T_mount_C of the estimator: the truth times an error of the given size about a random axis.
-Eigen::Isometry3d perturbExtrinsics(const Eigen::Isometry3d& T, const CalibrationErrorSpec& e,
-                                    std::mt19937_64& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Vector3d axis = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-  const Eigen::Vector3d dir = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-  Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
-  delta.linear() = Eigen::AngleAxisd(e.rotation_deg * M_PI / 180.0, axis).toRotationMatrix();
-  delta.translation() = e.translation_m * dir;
-  return T * delta;
-}
-
-std::vector<Eigen::Vector2d> ellipsePoints(const ImageEllipse& e) {
-  std::vector<Eigen::Vector2d> pts;
-  const double c = std::cos(e.angle_rad), s = std::sin(e.angle_rad);
-  for (int i = 0; i < 32; ++i) {
-    const double a = 2.0 * M_PI * i / 32.0;
-    const double x = 0.5 * e.major_px * std::cos(a), y = 0.5 * e.minor_px * std::sin(a);
-    pts.emplace_back(e.center.x() + c * x - s * y, e.center.y() + s * x + c * y);
-  }
-  return pts;
-}
-
-/// The hole rim of an estimate T_W_H projected into a camera at T_W_C.
-std::vector<Eigen::Vector2d> projectedRim(const CameraModel& cam, const Eigen::Isometry3d& T_W_C,
-                                          const Eigen::Isometry3d& T_W_H, double diameter) {
-  std::vector<Eigen::Vector2d> pts;
-  for (int i = 0; i < 32; ++i) {
-    const double a = 2.0 * M_PI * i / 32.0;
-    const Eigen::Vector3d p_H(0.5 * diameter * std::cos(a), 0.5 * diameter * std::sin(a), 0.0);
-    Eigen::Vector2d uv;
-    if (project(cam, T_W_C.inverse() * (T_W_H * p_H), &uv)) pts.push_back(uv);
-  }
-  return pts;
-}
 
 class CsvLog {
  public:
@@ -177,27 +125,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   const double dt = robot.period();
 
   // Cameras: truth renders, belief perceives.
-  std::mt19937_64 calib_rng(mission.seed * 7919 + 4);
-  std::vector<CameraRig> rigs(2);
-  for (int i = 0; i < 2; ++i) {
-    CameraRig& rig = rigs[static_cast<std::size_t>(i)];
-    rig.spec = i == 0 ? mission.cam0 : mission.cam1;
-    rig.name = i == 0 ? "cam0" : "cam1";
-    rig.truth = loadCameraCalibration(rig.spec.calibration_path);
-    requireExtrinsics(rig.truth, rig.spec.calibration_path,
-                      i == 0 ? "the mission's cam0" : "the mission's cam1",
-                      i == 0 ? "platform" : "lwr_flange");
-    cameraMountFrame(truth, rig.truth);  // throws on an unknown mount
-    rig.belief = rig.truth;
-    rig.belief.T_mount_C =
-        perturbExtrinsics(rig.truth.T_mount_C, mission.calibration_error, calib_rng);
-    AprilTagParams params;
-    params.family = scene.family;
-    params.decimate = 2.0;
-    params.refine_corners = true;
-    rig.detector = std::make_unique<TrackedTagDetector>(params);
-    rig.detector->detector().setLensUndistortion(lensUndistortionOf(rig.belief));
-  }
+  std::vector<CameraRig> rigs = makeCameraRigs(mission, truth, scene);
   SceneRenderer renderer(truth, scene);
   // With the scene, the tracker gates the hole on the box (never a hole inconsistent with it).
   TargetTracker tracker(belief_model, {rigs[0].belief, rigs[1].belief}, scene);
@@ -371,15 +299,14 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
       CameraRig& rig = rigs[static_cast<std::size_t>(frame.camera)];
       const GrayImageView view{frame.image->gray.data(), frame.image->width, frame.image->height,
                                frame.image->width};
-      rig.tags = rig.detector->detect(view);
-      rig.box = estimateBoxPose(rig.belief, scene, rig.tags);
-      Eigen::Isometry3d T_W_C_belief;
-      std::optional<Eigen::Vector3d> up_C;
-      if (tracker.cameraPoseAt(frame.camera, frame.exposure_ns, &T_W_C_belief)) {
-        T_W_C_belief = frame.tilt_belief * T_W_C_belief;
-        up_C = T_W_C_belief.linear().transpose() * Eigen::Vector3d::UnitZ();
-      }
-      rig.hole = detectHole(rig.belief, scene, view, &rig.box, up_C ? &*up_C : nullptr);
+      // cam1 looks along the tool: its view localises the hole only once the tool heads for
+      // the estimate (approach on); before, cam0 alone localises.
+      const bool fuse = frame.camera == 0 || task.state() == MissionState::kApproach ||
+                        task.state() == MissionState::kAlign ||
+                        task.state() == MissionState::kInsert;
+      const FrameFusion fusion =
+          perceiveFrame(rig, frame.camera, scene, tracker, view, frame.exposure_ns,
+                        frame.tilt_belief, use_imu && state.imu.valid, fuse);
       // A hole reported far from the truth is a false target (counted, never hidden).
       rig.hole_false = false;
       if (rig.hole.found) {
@@ -387,35 +314,11 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         rig.hole_false = (rig.hole.center_C - p_true_C).norm() > kFalseHoleM;
         if (rig.hole_false) ++result.false_hole_frames;
       }
-      // cam1 looks along the tool: its view localises the hole only once the tool heads for
-      // the estimate (approach on); before, cam0 alone localises.
-      const bool fuse = frame.camera == 0 || task.state() == MissionState::kApproach ||
-                        task.state() == MissionState::kAlign ||
-                        task.state() == MissionState::kInsert;
-      if (fuse) {
-        CameraFrame cf;
-        cf.camera_index = frame.camera;
-        cf.exposure_ns = frame.exposure_ns;
-        cf.box = rig.box;
-        cf.hole = rig.hole;
-        // The tracker's kinematics is the arm's; the platform's measured tilt enters as the
-        // equivalent change of the measurement in the camera frame, X_C' = T_W_C^-1 T_tilt T_W_C
-        // X_C (T_W_C the untilted pose the tracker uses), so T_W_C X_C' = T_tilt T_W_C X_C.
-        Eigen::Isometry3d T_W_C_arm;
-        if (use_imu && state.imu.valid &&
-            tracker.cameraPoseAt(frame.camera, frame.exposure_ns, &T_W_C_arm)) {
-          const Eigen::Isometry3d X = T_W_C_arm.inverse() * frame.tilt_belief * T_W_C_arm;
-          cf.box.T_C_O = X * cf.box.T_C_O;
-          cf.hole.center_C = X * cf.hole.center_C;
-          cf.hole.axis_C = X.linear() * cf.hole.axis_C;
-        }
-        const auto fused = tracker.addFrame(cf);
-        ++result.frame_results[std::string("box_") + toString(fused.first)];
-        ++result.frame_results[std::string("hole_") + toString(fused.second)];
-        const bool hole_accepted =
-            fused.second == FrameResult::kAccepted || fused.second == FrameResult::kReinitialised;
-        if (frame.camera == 1 && hole_accepted) ++cam1_hole_updates;
-        if (frame.camera == 0 && hole_accepted) ++result.hole_seen_cam0_frames;
+      if (fusion.fused) {
+        ++result.frame_results[std::string("box_") + toString(fusion.results.first)];
+        ++result.frame_results[std::string("hole_") + toString(fusion.results.second)];
+        if (frame.camera == 1 && fusion.hole_accepted) ++cam1_hole_updates;
+        if (frame.camera == 0 && fusion.hole_accepted) ++result.hole_seen_cam0_frames;
       }
       ++result.camera_frames;
       st.perception += since(p0);
