@@ -35,6 +35,7 @@ endforeach()
 add_subdirectory(fuzz)  # libFuzzer targets; in this build, ctest replays of their corpora
 add_subdirectory(install)  # the whole package from an install: every module, examples, data
 add_subdirectory(soak)  # samfov_soak for tools/soak.sh (not a ctest)
+add_subdirectory(browser)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/package/CMakeLists.txt)
   add_subdirectory(package)
 endif()
