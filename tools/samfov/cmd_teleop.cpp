@@ -2,7 +2,7 @@
 // (a game controller, a scripted CSV, or the web page) drives the tool; the FoV optimizer drives
 // the base yaw unless the operator takes it; the page (--http) shows cam0 and cam1 live with
 // the detections, the hole estimate, the stick's image directions and the FoV terms. Writes
-// log.csv, events.jsonl and summary.json with --out. Exit 0, 1 on a bad file or option.
+// log.csv, events.jsonl, summary.json and teleop.png with --out. Exit 0, 1 on a bad file or option.
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
@@ -14,6 +14,7 @@
 #include "command.hpp"
 #include "option_checks.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/mission/closed_loop_runner.hpp"
 #include "samfov/mission/mission_spec.hpp"
 #include "samfov/operator_input/script_input.hpp"
 #include "samfov/operator_input/sdl_input.hpp"
@@ -40,6 +41,7 @@ struct TeleopCliOptions {
   long seed = -1;
   bool fast = false;
   bool no_fov = false;
+  bool no_plot = false;
   bool quiet = false;
 };
 
@@ -173,6 +175,15 @@ int runTeleopCli(const TeleopCliOptions& opt) {
   }
   for (const std::string& note : r.notes) std::printf("  note: %s\n", note.c_str());
   if (!opt.out_dir.empty()) std::printf("  wrote %s\n", r.summary_path.c_str());
+  std::fflush(stdout);
+  if (!opt.no_plot && !opt.out_dir.empty()) {
+    std::string message;
+    if (mission::runToolScript("plot_teleop.py", opt.out_dir, &message) != 0) {
+      std::fprintf(stderr,
+                   "samfov teleop: warning: plotting failed (%s); the session folder is written\n",
+                   message.c_str());
+    }
+  }
   return 0;
 }
 
@@ -193,6 +204,7 @@ const Registrar registrar("teleop", [](CLI::App& app) -> std::function<int()> {
       ->check(numberIn(0.0, 1e6));
   sub->add_flag("--fast", opt->fast,
                 "simulated time as fast as the machine runs, deterministic (scripts, tests)");
+  sub->add_flag("--no-plot", opt->no_plot, "skip teleop.png (matplotlib)");
   sub->add_flag("--no-fov", opt->no_fov, "hold the yaw at the start (the FoV optimizer off)");
   sub->add_option("--seed", opt->seed, "re-seed every random source")
       ->check(numberIn(0, 1000000000));
