@@ -2,7 +2,7 @@
 """End to end: `samfov teleop --http` driven from the operator page in headless Chromium.
 
 Starts `samfov teleop datasets/missions/peg_in_hole.yaml --http 127.0.0.1:PORT --duration D
---out OUT/session --quiet` in real time, loads its page through operator_page.py's WebDriver
+--out OUT/session --quiet --no-plot` in real time, loads its page through operator_page.py's WebDriver
 client, and checks that
   - cam0 and cam1 show rendered 640 px wide frames that advance,
   - the state table shows live numbers (t advances, robot.yaw_deg and robot.ee_m are numbers),
@@ -237,7 +237,7 @@ def run(a):
     port = free_port()
     url = f"http://127.0.0.1:{port}/"
     cmd = [a.samfov, "teleop", a.mission, "--http", f"127.0.0.1:{port}",
-           "--duration", str(a.duration), "--out", session, "--quiet"]
+           "--duration", str(a.duration), "--out", session, "--quiet", "--no-plot"]
     print(" ".join(cmd), flush=True)
     check = Check()
     t_start = time.monotonic()

@@ -36,10 +36,6 @@ void polyline(cv::Mat& img, const std::vector<Eigen::Vector2d>& pts, const cv::S
   cv::polylines(img, p, true, color, thickness, cv::LINE_AA);
 }
 
-nlohmann::json finiteOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
-
 }  // namespace
 
 CameraWorker::CameraWorker(const RobotModel& truth, const RobotModel& belief, const Scene& scene,
@@ -236,7 +232,8 @@ void CameraWorker::drawAndPublish(const Exposure& e, const RenderResult* images[
 
 std::string CameraWorker::stateJson(const Exposure& e) const {
   const ConsoleStatus& c = e.console;
-  nlohmann::json j;
+  // In the order the page lists them: the robot's numbers first, the FoV's ten terms last.
+  nlohmann::ordered_json j;
   j["t"] = e.t;
   j["mission_state"] = c.mission_state;
   j["control"] = c.control;
@@ -250,10 +247,18 @@ std::string CameraWorker::stateJson(const Exposure& e) const {
                 {"depth_mm", c.depth_m * 1e3},
                 {"contact_N", c.contact_N},
                 {"fixture_active", c.fixture_active}};
-  nlohmann::json fov = {{"enabled", planner_ != nullptr}};
+  const TargetEstimate box = tracker_.box(e.t_ns), hole = tracker_.hole(e.t_ns);
+  j["perception"] = {{"box_tracked", box.status == TargetStatus::kTracking},
+                     {"hole_tracked", hole.status == TargetStatus::kTracking},
+                     {"cam0_tags", rigs_[0].tags.size()},
+                     {"cam0_hole", rigs_[0].hole.found},
+                     {"cam1_hole", rigs_[1].hole.found}};
+  j["timing"] = {{"worst_control_period_ms", c.worst_period_ms}, {"late_periods", c.late_periods}};
+  nlohmann::ordered_json fov = {{"enabled", planner_ != nullptr}};
   if (last_view_) {
     const fov::ViewTerms& t = last_view_->terms;
-    fov["score"] = finiteOrNull(last_view_->score);
+    fov["score"] = std::isfinite(last_view_->score) ? nlohmann::ordered_json(last_view_->score)
+                                                    : nlohmann::ordered_json(nullptr);
     fov["visible"] = last_view_->visible_count;
     fov["hidden"] = last_view_->hidden_count;
     fov["terms"] = {{"hidden", t.hidden},
@@ -268,14 +273,7 @@ std::string CameraWorker::stateJson(const Exposure& e) const {
                     {"yaw_change", t.yaw_change}};
   }
   j["fov"] = fov;
-  const TargetEstimate box = tracker_.box(e.t_ns), hole = tracker_.hole(e.t_ns);
-  j["perception"] = {{"box_tracked", box.status == TargetStatus::kTracking},
-                     {"hole_tracked", hole.status == TargetStatus::kTracking},
-                     {"cam0_tags", rigs_[0].tags.size()},
-                     {"cam0_hole", rigs_[0].hole.found},
-                     {"cam1_hole", rigs_[1].hole.found}};
-  j["timing"] = {{"worst_control_period_ms", c.worst_period_ms}, {"late_periods", c.late_periods}};
-  nlohmann::json timeline = nlohmann::json::array();
+  nlohmann::ordered_json timeline = nlohmann::ordered_json::array();
   for (const auto& p : yaw_timeline_) timeline.push_back({p[0], p[1], p[2]});
   j["yaw_timeline"] = timeline;
   return j.dump();
