@@ -35,6 +35,7 @@ struct TeleopCliOptions {
   std::string config;
   std::string frame;
   std::string out_dir;
+  std::string record_input;
   std::string urdf;
   std::string gains;
   double duration_s = 0.0;
@@ -85,6 +86,7 @@ int runTeleopCli(const TeleopCliOptions& opt) {
     throw Error("--frame", "expected 'world', 'base' or 'camera', got '" + opt.frame + "'");
   }
   run.out_dir = opt.out_dir;
+  run.record_input_path = opt.record_input;
   run.urdf_path = opt.urdf;
   run.gains_path = opt.gains;
   run.realtime = !opt.fast;
@@ -200,6 +202,8 @@ const Registrar registrar("teleop", [](CLI::App& app) -> std::function<int()> {
   sub->add_option("--config", opt->config, "teleop settings (default models/teleop/default.yaml)");
   sub->add_option("--frame", opt->frame, "world | base | camera: the stick's frame at the start");
   sub->add_option("--out", opt->out_dir, "session folder: log.csv, events.jsonl, summary.json");
+  sub->add_option("--record-input", opt->record_input,
+                  "write the operator's input as a script CSV (replay with --input script FILE)");
   sub->add_option("--duration", opt->duration_s, "simulated seconds (default: until stopped)")
       ->check(numberIn(0.0, 1e6));
   sub->add_flag("--fast", opt->fast,

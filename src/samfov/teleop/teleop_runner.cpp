@@ -60,6 +60,15 @@ struct OperatorYaw {
   }
 };
 
+void writeInputRow(std::ofstream& out, double t, const OperatorInput& in) {
+  char row[256];
+  const auto& a = in.axes;
+  const auto& b = in.buttons;
+  std::snprintf(row, sizeof(row), "%.3f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d\n", t, a[0], a[1],
+                a[2], a[3], a[4], a[5], b[0] ? 1 : 0, b[1] ? 1 : 0, b[2] ? 1 : 0, b[3] ? 1 : 0);
+  out << row;
+}
+
 struct ActiveStop {
   StopEvent event;
   Eigen::Vector3d p_ref0 = Eigen::Vector3d::Zero(), p_tip0 = Eigen::Vector3d::Zero();
@@ -165,6 +174,17 @@ TeleopResult runTeleop(const mission::MissionSpec& mission, const TeleopRunOptio
       events << nlohmann::json{{"t", t}, {"event", what}, {"detail", detail}}.dump() << '\n';
   };
   event(0.0, "start", options.input->describe());
+  std::ofstream input_record;
+  if (!options.record_input_path.empty()) {
+    input_record.open(options.record_input_path);
+    if (!input_record) throw Error(options.record_input_path, "cannot open for writing");
+    input_record << "# samfov teleop: the input of " << options.input->describe() << "\nt [s]";
+    for (const char* a : kAxisNames) input_record << ',' << a;
+    for (const char* b : kButtonNames) input_record << ',' << b;
+    input_record << '\n';
+  }
+  OperatorInput recorded_input, last_input;
+  double recorded_t = -1.0, last_live_input_t = -1.0;
 
   const double camera_period = 1.0 / mission.camera_rate_hz;
   const long latency_steps = std::lround(mission.cam0.latency_s / dt);
@@ -253,6 +273,17 @@ TeleopResult runTeleop(const mission::MissionSpec& mission, const TeleopRunOptio
       last_frame = cmd.frame;
     }
     lost_at = cmd.status == InputStatus::kLost ? (lost_at < 0.0 ? t : lost_at) : -1.0;
+    const bool live_input = reading.connected && t - reading.last_event_s <= config.input_timeout_s;
+    if (input_record && live_input &&
+        (recorded_t < 0.0 || t - recorded_t >= 0.05 - 1e-9 ||
+         reading.input.axes != recorded_input.axes ||
+         reading.input.buttons != recorded_input.buttons)) {
+      writeInputRow(input_record, t, reading.input);
+      recorded_input = reading.input;
+      recorded_t = t;
+    }
+    last_live_input_t = live_input ? t : -1.0;
+    last_input = reading.input;
 
     forwardKinematics(belief, belief_data, state.q);
     const Eigen::Isometry3d tilt = believedTilt(state);
@@ -512,6 +543,10 @@ TeleopResult runTeleop(const mission::MissionSpec& mission, const TeleopRunOptio
                     state.q[0] * 180.0 / M_PI, depth_true * 1e3);
       options.progress(t, line);
     }
+  }
+  // The session's end is not the device's: the replay keeps the input to the last period.
+  if (input_record && last_live_input_t > recorded_t) {
+    writeInputRow(input_record, last_live_input_t, last_input);
   }
   worker.stop();
   if (options.realtime) {

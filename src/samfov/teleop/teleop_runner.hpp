@@ -48,6 +48,9 @@ struct TeleopRunOptions {
   TeleopObserver* observer = nullptr;  // optional
   bool realtime = true;
   double duration_s = 0.0;  // simulated seconds; 0: until stopped
+  /// Writes the operator's input as a script CSV (operator_input/script_input.hpp), a row per
+  /// change and at least every 50 ms while connected: `--input script` replays the session.
+  std::string record_input_path;
   /// End 1 s after the input is lost with the tool at rest (a script's end).
   bool end_when_input_lost = false;
   const std::atomic<bool>* stop = nullptr;  // e.g. set by SIGINT

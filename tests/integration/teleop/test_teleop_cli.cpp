@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
@@ -38,6 +40,28 @@ TEST(TeleopCli, ShippedNudgeScriptRuns) {
   EXPECT_TRUE(std::filesystem::exists(out / "summary.json"));
   EXPECT_TRUE(std::filesystem::exists(out / "log.csv"));
   EXPECT_TRUE(std::filesystem::exists(out / "events.jsonl"));
+}
+
+std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(TeleopCli, RecordedInputReplaysTheSameSession) {
+  const auto dir = std::filesystem::temp_directory_path() / "samfov_teleop_cli_record";
+  std::filesystem::remove_all(dir);
+  const std::string common = kMission + " --fast --quiet --no-plot --duration 4 --out ";
+  const CliRun a =
+      run(common + (dir / "a").string() + " --input script " + SAMFOV_SOURCE_DIR +
+          "/datasets/teleop/examples/nudge.csv --record-input " + (dir / "input.csv").string());
+  ASSERT_EQ(a.rc, 0) << a.out;
+  const CliRun b =
+      run(common + (dir / "b").string() + " --input script " + (dir / "input.csv").string());
+  ASSERT_EQ(b.rc, 0) << b.out;
+  const std::string log_a = readFile(dir / "a" / "log.csv"),
+                    log_b = readFile(dir / "b" / "log.csv");
+  EXPECT_GT(log_a.size(), 10000u);
+  EXPECT_EQ(log_a, log_b);  // fast mode is deterministic: the replay is the session
 }
 
 TEST(TeleopCli, BadInputsAreOneLineErrors) {
