@@ -81,7 +81,7 @@ TEST(CliFov, BadInputGivesOneErrorLineAndANonZeroExit) {
                     "distortion_coefficients: !!opencv-matrix\n   rows: 1\n"
                     "   cols: 5\n   dt: d\n   data: [0, 0, 0, 0, 0]\n"),
        "T_B_C"},
-      {"fov " + kStart + " --joystick-frame camera", "--joystick-frame"},
+      {"fov " + kStart + " --joystick-frame sideways", "--joystick-frame"},
       {"fov " + kStart + " --sweep -1", "--sweep"},
       {"fov --q \"0 0 -16.2 0 68.3 0 84.5 400\" --deg", "limits"},
   };

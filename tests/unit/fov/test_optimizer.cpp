@@ -241,7 +241,7 @@ TEST(FovConfig, FileErrorsNameTheFieldAndDefaultsMatchTheShippedFile) {
   expectError("weights: {hidden: -1}\n", "weights.hidden");
   expectError("weights: {hidden: .nan}\n", "weights.hidden");
   expectError("solver: {grid_samples: 2}\n", "grid_samples");
-  expectError("joystick: {frame: camera}\n", "joystick.frame");
+  expectError("joystick: {frame: sideways}\n", "joystick.frame");
   expectError("predictor: {base_mode: torque}\n", "base_mode");
   expectError("predictor: {step_deg: 0}\n", "step_deg");
   expectError("[1, 2]\n", "map");
