@@ -4,8 +4,9 @@
 # Default (ASan + UBSan): configures and builds samfov with -DSAMFOV_SANITIZE=ON (gcc,
 # RelWithDebInfo at -O1 -g1 for symbolised reports) and runs the whole ctest suite under it.
 # --thread (ThreadSanitizer): builds with -DSAMFOV_SANITIZE_THREAD=ON only what the threaded code
-# needs (the CLI and the tests of the detector's threads, eval's --jobs and decode-ahead) and runs
-# those tests, then `samfov detect --threads 4` and `samfov eval --jobs 2` directly.
+# needs (the CLI and the tests of the detector's threads, eval's --jobs and decode-ahead, the
+# operator's server and the teleop loop's camera thread) and runs those tests, then
+# `samfov detect --threads 4` and `samfov eval --jobs 2` directly.
 #
 # Every sanitizer report is written to <build>/sanitizer-logs/ (log_path), so that a report from a
 # CLI child process whose stderr a test captures, or whose exit code a test expects to be
@@ -43,7 +44,8 @@ if [ "$mode" = address ]; then
 else
   build="${SAMFOV_SANITIZE_BUILD:-$root/build-tsan}"
   cmake_opts=(-DSAMFOV_SANITIZE_THREAD=ON -DSAMFOV_SANITIZE=OFF)
-  build_targets=(--target samfov test_eval test_perception_apriltag test_perception_cli)
+  build_targets=(--target samfov test_eval test_perception_apriltag test_perception_cli
+    test_operator_server test_teleop_realtime)
 fi
 if [ -n "${SAMFOV_SANITIZE_TARGETS:-}" ]; then
   read -r -a targets <<<"$SAMFOV_SANITIZE_TARGETS"
@@ -88,10 +90,13 @@ else
 fi
 
 # ---- tests ---------------------------------------------------------------------------------------
+# Timing tests (the teleop loop's period) check their bounds only without a sanitizer.
+export SAMFOV_UNDER_SANITIZER=1
 ctest_args=(--test-dir "$build" --output-on-failure -j"$jobs" --timeout $((600 * factor)))
 if [ "$mode" = thread ] && [ ${#ctest_extra[@]} -eq 0 ]; then
-  # The tests of the built targets (test_eval, test_perception_apriltag, test_perception_cli).
-  ctest_extra=(-R '^(Eval|EvalCli|AprilTagSynthetic|AprilTagRealData|PerceptionBadInput|CliDetect|CliDetectUrdf)\.')
+  # The tests of the built targets (test_eval, test_perception_apriltag, test_perception_cli,
+  # test_operator_server, test_teleop_realtime).
+  ctest_extra=(-R '^((Eval|EvalCli|AprilTagSynthetic|AprilTagRealData|PerceptionBadInput|CliDetect|CliDetectUrdf|OperatorServer|ServerTest)\.|teleop_realtime$)')
 fi
 set +e
 ctest "${ctest_args[@]}" "${ctest_extra[@]}" 2>&1 | tee "$build/check-sanitize-ctest.log"

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 
 #include "teleop_test_util.hpp"
 
@@ -45,6 +46,13 @@ TEST(TeleopRealtime, LoopKeepsItsPeriodWhileTheViewStreams) {
       r.sim_time_s, r.wall_time_s, r.worst_control_period_s * 1e3, r.mean_control_period_s * 1e3,
       r.late_periods, periods, r.worst_control_compute_s * 1e3, observer.frames[0].load(),
       observer.frames[1].load(), r.exposures_dropped);
+  // Under a sanitizer (tools/check-sanitize.sh) the code runs 2-15x slower: the test then
+  // checks the threads (races, the hand-over), not the timing.
+  if (std::getenv("SAMFOV_UNDER_SANITIZER") != nullptr) {
+    EXPECT_GT(observer.frames[0].load(), 0);
+    EXPECT_GT(observer.states.load(), 0);
+    return;
+  }
   EXPECT_NEAR(r.wall_time_s, r.sim_time_s, 0.5);
   EXPECT_NEAR(r.mean_control_period_s, 1e-3, 2e-5);
   EXPECT_LT(r.worst_control_period_s, 6e-3);
