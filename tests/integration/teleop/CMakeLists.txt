@@ -17,3 +17,9 @@ set_tests_properties(teleop_realtime PROPERTIES LABELS integration TIMEOUT 120 R
 samfov_add_test(test_teleop_cli SOURCES test_teleop_cli.cpp DEPS samfov::core
   LABELS integration TIMEOUT 300)
 add_dependencies(test_teleop_cli samfov)
+# A game controller unplugged mid-motion, through SDL's virtual pad (the test moves it).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SAMFOV_SDL2 REQUIRED IMPORTED_TARGET sdl2)
+samfov_add_test(test_teleop_sdl SOURCES test_teleop_sdl.cpp
+  DEPS samfov::teleop samfov::mission samfov::operator_input PkgConfig::SAMFOV_SDL2
+  LABELS integration TIMEOUT 300)

@@ -10,11 +10,14 @@
 #include <limits>
 #include <utility>
 
+#include "common/sdl_virtual_pad.hpp"
 #include "samfov/core/error.hpp"
 #include "samfov/operator_input/sdl_input.hpp"
 
 namespace samfov::teleop {
 namespace {
+
+using test::VirtualPad;
 
 constexpr int kMin = -32768;
 constexpr int kMax = 32767;
@@ -55,53 +58,6 @@ TEST(SdlMapping, RadialDeadZoneIsContinuousAndKeepsTheDirection) {
   EXPECT_NEAR(mapTrigger(kMax / 2, 0.08), (0.5 - 0.08) / 0.92, 1e-4);
   EXPECT_EQ(mapTrigger(kMin, 0.0), 0.0);
 }
-
-// A virtual pad in SDL's standard layout: button i is SDL_GameControllerButton i, axis i is
-// SDL_GameControllerAxis i.
-class VirtualPad {
- public:
-  explicit VirtualPad(const char* name) {
-    SDL_VirtualJoystickDesc desc;
-    SDL_zero(desc);
-    desc.version = SDL_VIRTUAL_JOYSTICK_DESC_VERSION;
-    desc.type = SDL_JOYSTICK_TYPE_GAMECONTROLLER;
-    desc.naxes = SDL_CONTROLLER_AXIS_MAX;
-    desc.nbuttons = SDL_CONTROLLER_BUTTON_MAX;
-    desc.name = name;
-    index_ = SDL_JoystickAttachVirtualEx(&desc);
-    EXPECT_GE(index_, 0) << SDL_GetError();
-    joystick_ = SDL_JoystickOpen(index_);
-    EXPECT_NE(joystick_, nullptr) << SDL_GetError();
-    EXPECT_EQ(SDL_IsGameController(index_), SDL_TRUE);
-    axis(SDL_CONTROLLER_AXIS_TRIGGERLEFT, kMin);  // a trigger at rest: the raw axis' minimum
-    axis(SDL_CONTROLLER_AXIS_TRIGGERRIGHT, kMin);
-  }
-  ~VirtualPad() { detach(); }
-  void axis(SDL_GameControllerAxis a, int value) {
-    ASSERT_EQ(SDL_JoystickSetVirtualAxis(joystick_, a, static_cast<Sint16>(value)), 0);
-  }
-  void button(SDL_GameControllerButton b, bool down) {
-    ASSERT_EQ(SDL_JoystickSetVirtualButton(joystick_, b, down ? 1 : 0), 0);
-  }
-  void detach() {
-    if (joystick_ == nullptr) return;
-    const SDL_JoystickID id = SDL_JoystickInstanceID(joystick_);
-    SDL_JoystickClose(joystick_);
-    joystick_ = nullptr;
-    // The device index may have moved; find ours by its instance id.
-    for (int i = 0; i < SDL_NumJoysticks(); ++i) {
-      if (SDL_JoystickGetDeviceInstanceID(i) == id) {
-        EXPECT_EQ(SDL_JoystickDetachVirtual(i), 0) << SDL_GetError();
-        return;
-      }
-    }
-    ADD_FAILURE() << "virtual pad not found to detach";
-  }
-
- private:
-  int index_ = -1;
-  SDL_Joystick* joystick_ = nullptr;
-};
 
 // SDL's joystick subsystem for the test's own calls (reference-counted with the source's).
 class SdlVirtualPad : public testing::Test {
