@@ -121,7 +121,7 @@ install(EXPORT samfovTargets NAMESPACE samfov:: DESTINATION ${CMAKE_INSTALL_LIBD
 # Recordings and third-party data stay in the source tree (size, licences).
 set(SAMFOV_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/samfov)
 install(DIRECTORY models calib DESTINATION ${SAMFOV_DATA_INSTALL_DIR} PATTERN "*~" EXCLUDE)
-install(DIRECTORY datasets/scenarios datasets/missions
+install(DIRECTORY datasets/scenarios datasets/missions datasets/teleop
   DESTINATION ${SAMFOV_DATA_INSTALL_DIR}/datasets PATTERN "*~" EXCLUDE)
 # The plot scripts the CLI runs (dataPath("tools/plot_*.py")); the campaign and conversion
 # scripts drive a build tree or the third-party data and are not installed.

@@ -66,7 +66,8 @@ foreach(file bin/samfov share/samfov/models/sam.urdf share/samfov/models/scene.y
     share/samfov/models/controller/default_gains.yaml share/samfov/models/fov/default.yaml
     share/samfov/calib/cam0.yaml share/samfov/calib/cam1.yaml share/samfov/calib/targets
     share/samfov/datasets/scenarios/fig3_torque.yaml share/samfov/datasets/missions/peg_in_hole.yaml
-    share/samfov/tools/plot_sim.py share/samfov/tools/plot_run.py)
+    share/samfov/models/teleop/default.yaml share/samfov/datasets/teleop/shared_insertion.csv
+    share/samfov/tools/plot_sim.py share/samfov/tools/plot_run.py share/samfov/tools/plot_teleop.py)
   if(NOT EXISTS ${prefix}/${file})
     message(FATAL_ERROR "${file} was not installed")
   endif()

@@ -5,7 +5,8 @@ project(samfov_install_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-set(SAMFOV_MODULES core model control perception dataset render calibration fov eval sim mission)
+set(SAMFOV_MODULES core model control perception dataset render calibration fov eval sim mission
+  operator_input operator_web teleop)
 find_package(samfov 0.1 REQUIRED COMPONENTS ${SAMFOV_MODULES})
 message(STATUS "samfov ${samfov_VERSION} from ${samfov_DIR}, data in ${samfov_DATA_DIR}")
 

@@ -1,9 +1,9 @@
 // Uses one function of every installed samfov module, so each library and its dependencies must
 // link from the install, and checks that the installed data folder is complete and self-contained:
 //   link_all DATA_DIR
-// loads the default model, gains, cameras, FoV config and calibration targets through the lookup
-// (samfov::dataDir()), and every scenario and mission under DATA_DIR/datasets, whose relative
-// paths (scene:, urdf:) must resolve inside DATA_DIR. Prints "link_all: ok" at the end.
+// loads the default model, gains, cameras, FoV and teleop configs and calibration targets through
+// the lookup (samfov::dataDir()), and every scenario and mission under DATA_DIR/datasets, whose
+// relative paths (scene:, urdf:) must resolve inside DATA_DIR. Prints "link_all: ok" at the end.
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -19,10 +19,13 @@
 #include "samfov/mission/scenario.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
+#include "samfov/operator_input/script_input.hpp"
+#include "samfov/operator_web/input_json.hpp"
 #include "samfov/perception/camera_io.hpp"
 #include "samfov/perception/default_camera_path.hpp"
 #include "samfov/render/scene_renderer.hpp"
 #include "samfov/sim/bullet_simulator.hpp"
+#include "samfov/teleop/teleop_config.hpp"
 
 namespace fs = std::filesystem;
 
@@ -69,6 +72,14 @@ int main(int argc, char** argv) {
     require(!samfov::dataset::sensorYamlText(sensor).empty(), "empty sensor.yaml text");
     require(samfov::loopRenderOptions().supersample >= 1, "loop render options");
     require(samfov::eval::parseShard("2/3").index == 2, "parseShard");
+    // operator_input, operator_web, teleop: the teleop file and the shipped script, one parse.
+    samfov::teleop::loadTeleopConfig(samfov::teleop::defaultTeleopConfigPath());
+    samfov::teleop::loadInputScript(
+        (data_dir / "datasets" / "teleop" / "shared_insertion.csv").string());
+    samfov::teleop::OperatorInput input;
+    std::string error;
+    require(samfov::teleop::parseInputJson(R"({"buttons": {"deadman": true}})", &input, &error),
+            "parseInputJson: " + error);
     samfov::BulletSimulator sim(model, samfov::SimParams{});
     sim.advance();
     std::cout << "model '" << model.name << "', scene with " << scene.tags.size() << " tags, cam0 "
