@@ -210,6 +210,7 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
   std::vector<std::unique_ptr<RenderResult>> image_pool;
   RobotCommand command;
   int cam1_hole_updates = 0;
+  std::size_t calibration_faults_noted = 0;
   std::size_t events_written = 0;
   int plans_at_adjust = -1;
   double fov_score = std::numeric_limits<double>::quiet_NaN();
@@ -313,6 +314,29 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
         const Eigen::Vector3d p_true_C = frame.T_W_C_true.inverse() * T_W_H_true.translation();
         rig.hole_false = (rig.hole.center_C - p_true_C).norm() > kFalseHoleM;
         if (rig.hole_false) ++result.false_hole_frames;
+      }
+      // A broken calibration the tracker found: said in the notes, with the figures.
+      for (; calibration_faults_noted < tracker.calibrationFaults().size();
+           ++calibration_faults_noted) {
+        const CalibrationFault& f = tracker.calibrationFaults()[calibration_faults_noted];
+        const std::string& a = rigs[static_cast<std::size_t>(f.measured_by)].name;
+        const std::string& b = rigs[static_cast<std::size_t>(f.track_of)].name;
+        char line[240];
+        if (f.suspect >= 0) {
+          const std::string& s = rigs[static_cast<std::size_t>(f.suspect)].name;
+          const std::string& o = f.suspect == f.measured_by ? b : a;
+          std::snprintf(line, sizeof(line),
+                        "%s's calibration looks broken: its %s estimate disagrees with %s's by "
+                        "%.1f mm (t = %.2f s); %s is no longer fused",
+                        s.c_str(), f.hole ? "hole" : "box", o.c_str(), f.disagreement_m * 1e3, t,
+                        s.c_str());
+        } else {
+          std::snprintf(line, sizeof(line),
+                        "%s's and %s's %s estimates disagree by %.1f mm (t = %.2f s), but "
+                        "neither calibration can be named broken",
+                        a.c_str(), b.c_str(), f.hole ? "hole" : "box", f.disagreement_m * 1e3, t);
+        }
+        result.notes.push_back(line);
       }
       if (fusion.fused) {
         ++result.frame_results[std::string("box_") + toString(fusion.results.first)];
@@ -572,6 +596,20 @@ MissionResult runMission(const MissionSpec& mission, const MissionRunOptions& op
     j["frame_results"] = result.frame_results;
     j["hole_seen_cam0_frames"] = result.hole_seen_cam0_frames;
     j["false_hole_frames"] = result.false_hole_frames;
+    nlohmann::json calibration = nlohmann::json::array();
+    for (const CalibrationFault& f : tracker.calibrationFaults()) {
+      const auto name = [&](int i) {
+        return i >= 0 ? nlohmann::json(rigs[static_cast<std::size_t>(i)].name)
+                      : nlohmann::json(nullptr);
+      };
+      calibration.push_back({{"suspect", name(f.suspect)},
+                             {"measured_by", name(f.measured_by)},
+                             {"track_of", name(f.track_of)},
+                             {"target", f.hole ? "hole" : "box"},
+                             {"disagreement_m", f.disagreement_m},
+                             {"t", 1e-9 * static_cast<double>(f.detected_ns)}});
+    }
+    j["calibration_faults"] = calibration;
     j["yaw_target_changes"] = result.yaw_target_changes;
     j["final_yaw_deg"] = result.final_yaw_rad * 180.0 / M_PI;
     const auto num = [](double v) {

@@ -30,6 +30,9 @@ constexpr double kLandedHoldS = 0.3;      // force at the limit this long: lande
 constexpr double kProbeTimeoutS = 3.0;    // a probe that neither stalls nor enters: next one
 constexpr double kVerifyHoldS = 0.5;
 constexpr double kViewTimeoutS = 20.0;  // fov_adjust: the hole must be seen within this
+// align: a hole estimate this far from the one the tool is above is a new one (a camera's
+// calibration was found broken); healthy cameras refine cam0's estimate by a few mm.
+constexpr double kReapproachM = 0.020;
 
 /// The probe points of the rim search, in the hole frame's xy: rings every `pitch` out to
 /// `radius`, each with points at most `pitch` apart (the centre, where the peg landed, is not
@@ -240,6 +243,22 @@ void PegInHoleTask::update(const MissionInputs& in, TaskReferences& refs) {
         break;
       }
       if (!descended_) {
+        // The estimate moved far from the one the tool is above: move above the new one, where
+        // cam1 confirms it from straight above, before descending.
+        const Eigen::Isometry3d T_W_H_now = holeFrame(in);
+        const double moved = (T_W_H_now.translation() - T_W_H_.translation()).norm();
+        if (moved > kReapproachM) {
+          T_W_H_ = T_W_H_now;
+          moveTo(poseAboveHole(ins.approach_height_m, Eigen::Vector2d::Zero()),
+                 0.5 * ins.approach_speed_m_s, t);
+          cam1_updates_at_align_ = in.cam1_hole_updates;
+          align_confirmed_since_ = -1.0;
+          events_.push_back({t, state_, state_,
+                             fmt("the hole estimate moved %.1f mm: moving above it for cam1 to "
+                                 "confirm",
+                                 moved * 1e3)});
+          break;
+        }
         // cam1, straight above the mouth, refines the estimate; then the final descent.
         if (align_confirmed_since_ < 0.0) align_confirmed_since_ = t;
         cam1_confirmed_ = in.cam1_hole_updates >= cam1_updates_at_align_ + 5;

@@ -37,6 +37,8 @@ const char* toString(FrameResult result) {
       return "no_joint_state";
     case FrameResult::kRejectedInconsistent:
       return "rejected_inconsistent";
+    case FrameResult::kRejectedCalibration:
+      return "rejected_calibration";
   }
   return "unknown";
 }
@@ -47,6 +49,8 @@ TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> c
   for (const CameraModel& cam : cameras_) cameraMountFrame(model_, cam);  // throws if unknown
   box_.resize(cameras_.size());
   hole_.resize(cameras_.size());
+  disagreements_.resize(2 * cameras_.size() * cameras_.size());
+  broken_.assign(cameras_.size(), false);
 }
 
 TargetTracker::TargetTracker(const RobotModel& model, std::vector<CameraModel> cameras,
@@ -91,6 +95,110 @@ bool TargetTracker::holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, int c, dou
     if (!(std::atan2(a.cross(b).norm(), a.dot(b)) <= options_.orientation_gate_rad)) return false;
   }
   return true;
+}
+
+bool TargetTracker::calibrationBroken(int camera_index) const {
+  return camera_index >= 0 && camera_index < static_cast<int>(broken_.size()) &&
+         broken_[static_cast<std::size_t>(camera_index)];
+}
+
+int TargetTracker::checkCalibration(bool hole, int c, const Eigen::Vector3d& p_W,
+                                    const Eigen::Matrix3d& R_W, double range_m, std::int64_t t_ns) {
+  if (options_.calibration_frames <= 0) return -1;
+  const std::size_t n = cameras_.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    if (static_cast<int>(j) == c || broken_[j]) continue;
+    // Camera j's view of the target now: its own track, or for the hole its box's hole. Only a
+    // track in time: a stale one has not seen what may have changed since.
+    Eigen::Vector3d p_ref;
+    Eigen::Matrix3d P_ref;
+    double range_ref = 0.0;
+    std::int64_t ref_updated_ns = 0;
+    const TargetEstimate own = at((hole ? hole_ : box_)[j].estimate, t_ns);
+    if (own.status == TargetStatus::kTracking) {
+      p_ref = own.T_W.translation();
+      P_ref = own.position_covariance;
+      range_ref = (hole ? hole_ : box_)[j].range_m;
+      ref_updated_ns = own.last_update_ns;
+    } else {
+      const TargetEstimate box = at(box_[j].estimate, t_ns);
+      if (!hole || !options_.T_O_H || box.status != TargetStatus::kTracking) continue;
+      p_ref = (box.T_W * *options_.T_O_H).translation();
+      P_ref = box.position_covariance;
+      range_ref = box_[j].range_m;
+      ref_updated_ns = box.last_update_ns;
+    }
+    Disagreement& d = disagreements_[((hole ? 1 : 0) * n + static_cast<std::size_t>(c)) * n + j];
+    const Eigen::Vector3d offset = p_W - p_ref;
+    const double gate = options_.calibration_gate_m +
+                        3.0 * std::sqrt(maxEigenvalue(P_ref + R_W) + systematicVariance(range_m) +
+                                        systematicVariance(range_ref));
+    if (offset.norm() <= gate) {
+      // In agreement: where each camera puts the target now (c's own track if it has one).
+      const TargetEstimate mine =
+          at((hole ? hole_ : box_)[static_cast<std::size_t>(c)].estimate, t_ns);
+      d = Disagreement{};
+      d.agreed = true;
+      d.agreed_ns = t_ns;
+      d.p_agreed = mine.status == TargetStatus::kTracking ? mine.T_W.translation() : p_W;
+      d.ref_agreed = p_ref;
+      continue;
+    }
+    // The same offset each time (the two cameras are each self-consistent), and recent.
+    const double spread = options_.calibration_gate_m + 3.0 * std::sqrt(maxEigenvalue(R_W));
+    const bool stale = 1e-9 * static_cast<double>(t_ns - d.last_ns) > options_.lost_timeout_s;
+    if (d.frames > 0 && (stale || (p_W - p_ref - d.offsetMean()).norm() > spread)) d.restart();
+    if (d.frames == 0) d.first_ns = t_ns;
+    ++d.frames;
+    d.p_sum += p_W;
+    d.ref_sum += p_ref;
+    d.last_ns = t_ns;
+    // Both cameras must have gone on seeing their own view meanwhile: a target that moved where
+    // only camera c sees it now disagrees with j's older track too, and is no calibration fault.
+    if (d.frames < options_.calibration_frames || ref_updated_ns < d.first_ns) continue;
+    // One calibration broke. Evidence, strongest first: the camera whose view of the static
+    // target moved since the two last agreed (a knock moves it in that camera's view only); the
+    // camera whose own track jumped (re-initialised after outliers) since; the camera whose
+    // systematic error at its range is the larger (the same knock moves its estimate farther).
+    const double moved_c = d.agreed ? (d.p_sum / d.frames - d.p_agreed).norm() : 0.0;
+    const double moved_j = d.agreed ? (d.ref_sum / d.frames - d.ref_agreed).norm() : 0.0;
+    const double moved_min = 0.5 * (d.offsetMean().norm() - gate);  // clearly, not noise
+    const auto jumped = [&](std::size_t k) {
+      return std::max(box_[k].jumped_ns, hole_[k].jumped_ns) > d.agreed_ns;
+    };
+    const bool c_jumped = jumped(static_cast<std::size_t>(c)), j_jumped = jumped(j);
+    const double ratio =
+        std::sqrt(systematicVariance(range_m) / std::max(1e-12, systematicVariance(range_ref)));
+    int suspect = -1;
+    if (moved_c > std::max(moved_min, 2.0 * moved_j)) {
+      suspect = c;
+    } else if (moved_j > std::max(moved_min, 2.0 * moved_c)) {
+      suspect = static_cast<int>(j);
+    } else if (c_jumped != j_jumped) {
+      suspect = c_jumped ? c : static_cast<int>(j);
+    } else if (ratio >= options_.calibration_suspect_ratio) {
+      suspect = c;
+    } else if (ratio * options_.calibration_suspect_ratio <= 1.0) {
+      suspect = static_cast<int>(j);
+    }
+    const double disagreement = d.offsetMean().norm();
+    d.restart();
+    if (suspect < 0) {
+      if (!d.reported) {
+        calibration_faults_.push_back({-1, c, static_cast<int>(j), hole, disagreement, t_ns});
+      }
+      d.reported = true;
+      continue;
+    }
+    calibration_faults_.push_back({suspect, c, static_cast<int>(j), hole, disagreement, t_ns});
+    broken_[static_cast<std::size_t>(suspect)] = true;
+    for (Tracks* tracks : {&box_, &hole_}) {
+      TargetEstimate& e = (*tracks)[static_cast<std::size_t>(suspect)].estimate;
+      if (e.status != TargetStatus::kUnknown) e.status = TargetStatus::kLost;
+    }
+    return suspect;
+  }
+  return -1;
 }
 
 void TargetTracker::addJointState(std::int64_t t_ns, const VectorN& q) {
@@ -174,6 +282,8 @@ FrameResult TargetTracker::fuse(Tracks& tracks, int c, const Eigen::Isometry3d& 
       // The target itself moved: restart from this measurement, and drop the other cameras'
       // tracks that disagree with it.
       restart(FrameResult::kReinitialised);
+      // A running track that jumps: this camera's view changed (the target, or its calibration).
+      if (!fresh) tracks[static_cast<std::size_t>(c)].jumped_ns = t_ns;
       for (std::size_t j = 0; j < tracks.size(); ++j) {
         if (static_cast<int>(j) == c) continue;
         TargetEstimate& other = tracks[j].estimate;
@@ -226,6 +336,9 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
     return {FrameResult::kNoJointState, FrameResult::kNoJointState};
   }
   const int c = frame.camera_index;
+  if (broken_[static_cast<std::size_t>(c)]) {
+    return {FrameResult::kRejectedCalibration, FrameResult::kRejectedCalibration};
+  }
   const double floor2 = options_.min_measurement_std_m * options_.min_measurement_std_m;
   FrameResult box_result = FrameResult::kNoMeasurement;
   if (frame.box.ok()) {
@@ -237,8 +350,11 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
       R = Eigen::Matrix3d::Identity() * options_.default_measurement_std_m *
           options_.default_measurement_std_m;
     R += Eigen::Matrix3d::Identity() * floor2;
-    box_result = fuse(box_, c, T_W_O, R, frame.box.T_C_O.translation().norm(), frame.exposure_ns,
-                      MeasuredOrientation::kFull);
+    const double range = frame.box.T_C_O.translation().norm();
+    if (checkCalibration(false, c, T_W_O.translation(), R, range, frame.exposure_ns) == c) {
+      return {FrameResult::kRejectedCalibration, FrameResult::kRejectedCalibration};
+    }
+    box_result = fuse(box_, c, T_W_O, R, range, frame.exposure_ns, MeasuredOrientation::kFull);
   }
   // A hole track that disagrees with the tracked box is dropped (the box is the better evidence).
   for (std::size_t j = 0; j < hole_.size(); ++j) {
@@ -270,6 +386,9 @@ std::pair<FrameResult, FrameResult> TargetTracker::addFrame(const CameraFrame& f
         frame.hole.axis_ambiguous ? MeasuredOrientation::kNone : MeasuredOrientation::kAxis;
     const Eigen::Isometry3d T_W_H = T_W_C * T_C_H;
     const double range = frame.hole.center_C.norm();
+    if (checkCalibration(true, c, T_W_H.translation(), R, range, frame.exposure_ns) == c) {
+      return {box_result, FrameResult::kRejectedCalibration};
+    }
     if (!holeAgreesWithBox(T_W_H, c, range, axis == MeasuredOrientation::kAxis,
                            frame.exposure_ns)) {
       ++hole_[static_cast<std::size_t>(c)].estimate.rejected_inconsistent;

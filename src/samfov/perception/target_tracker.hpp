@@ -27,7 +27,19 @@
 /// orientation_gate_rad, is inconsistent: it is neither fused nor allowed to (re)initialise the
 /// hole track, and is counted in TargetEstimate::rejected_inconsistent. A hole track that itself
 /// disagrees with the tracked box (e.g. started before the box was seen) is dropped (kLost).
+///
+/// A broken calibration (a knock on a camera's mount) makes that camera self-consistent but
+/// wrong: its box and hole move together, so the hole-on-box gate cannot see it, and its track
+/// simply restarts at the wrong place. Two cameras can: when a camera's measurements of a target
+/// disagree with another camera's track in time, beyond both covariances and both systematic
+/// parts, frame after frame by about the same offset, one of the two calibrations broke. The
+/// suspect is the camera whose own track jumped (re-initialised after outliers) since the two
+/// last agreed: a knock moves a static target in that camera's view only. If neither or both
+/// jumped, it is the camera whose systematic error at its range is the larger (the same mount
+/// error moves its world estimate farther: 2 deg is 70 mm at 2 m, 7 mm at 0.2 m). Its tracks are
+/// dropped, it is never fused again (kRejectedCalibration), and calibrationFaults() says why.
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <optional>
@@ -67,6 +79,18 @@ struct TargetTrackerOptions {
   /// averaging does not remove.
   double extrinsic_rotation_std_rad = 0.2 * 3.14159265358979 / 180.0;
   double extrinsic_translation_std_m = 0.002;
+  /// A measurement disagrees with another camera's track when farther from it than this plus
+  /// 3 sigma of both covariances and both cameras' systematic parts; calibration_frames such
+  /// frames in a row, each within this plus 3 sigma of the measurement of their mean offset,
+  /// break a calibration, if the other camera went on updating its track meanwhile (more frames
+  /// than reinit_after_outliers: a target that really moved is re-acquired by both cameras
+  /// first, or seen by one only). 0 frames: never checked.
+  double calibration_gate_m = 0.008;
+  int calibration_frames = 10;
+  /// Without a jump to tell, the suspect is named only if its systematic standard deviation is
+  /// this many times the other camera's; below, the disagreement is reported without a suspect
+  /// and nothing changes.
+  double calibration_suspect_ratio = 2.0;
 };
 
 enum class TargetStatus { kUnknown, kTracking, kLost };
@@ -79,6 +103,7 @@ enum class FrameResult {
   kNoMeasurement,         // nothing usable in the frame
   kNoJointState,          // the exposure time is outside the joint buffer (or a gap in it)
   kRejectedInconsistent,  // hole only: disagrees with the tracked box (never fused or (re)init)
+  kRejectedCalibration,   // the camera's calibration was judged broken: never fused again
 };
 const char* toString(FrameResult result);
 
@@ -92,6 +117,16 @@ struct TargetEstimate {
   int rejected = 0;
   int consecutive_outliers = 0;
   int rejected_inconsistent = 0;  // hole: measurements inconsistent with the tracked box
+};
+
+/// Two cameras' views of one target that disagreed persistently (TargetTracker's file comment).
+struct CalibrationFault {
+  int suspect = -1;      // the camera judged broken; -1: neither could be named (nothing changed)
+  int measured_by = -1;  // the camera whose measurements disagreed ...
+  int track_of = -1;     // ... with this camera's track
+  bool hole = false;     // the target it was seen on (else the box)
+  double disagreement_m = 0.0;  // mean distance between the two cameras' positions of it
+  std::int64_t detected_ns = 0;
 };
 
 /// One processed camera frame.
@@ -130,6 +165,11 @@ class TargetTracker {
   TargetEstimate box(std::int64_t now_ns, int camera_index) const;
   TargetEstimate hole(std::int64_t now_ns, int camera_index) const;
 
+  /// The broken calibrations found so far, in order (and unresolved disagreements, suspect -1).
+  const std::vector<CalibrationFault>& calibrationFaults() const { return calibration_faults_; }
+  /// Whether camera i's calibration was judged broken (its frames are no longer fused).
+  bool calibrationBroken(int camera_index) const;
+
  private:
   /// What a measurement tells about the target's orientation: nothing, all of it (box), or only
   /// the direction of its z axis (hole).
@@ -138,6 +178,7 @@ class TargetTracker {
   struct Track {
     TargetEstimate estimate;
     double range_m = 0.0;
+    std::int64_t jumped_ns = -1;  // the last re-initialisation of a running track (-1: none)
   };
   using Tracks = std::vector<Track>;  // one per camera
   /// Fuses a measurement from camera `c` at `range_m` into tracks[c]; a fresh track is gated
@@ -156,6 +197,33 @@ class TargetTracker {
   bool holeAgreesWithBox(const Eigen::Isometry3d& T_W_H, int c, double range_m, bool check_axis,
                          std::int64_t t_ns) const;
 
+  /// Consecutive disagreeing measurements of one camera (c) against another camera's track (j),
+  /// and where the two put the target when they last agreed.
+  struct Disagreement {
+    int frames = 0;
+    Eigen::Vector3d p_sum = Eigen::Vector3d::Zero();    // c's measurements over `frames`
+    Eigen::Vector3d ref_sum = Eigen::Vector3d::Zero();  // j's track at those times
+    std::int64_t first_ns = 0;                          // the first of them
+    std::int64_t last_ns = 0;
+    bool agreed = false;  // the two agreed at agreed_ns, c at p_agreed and j at ref_agreed
+    std::int64_t agreed_ns = 0;
+    Eigen::Vector3d p_agreed = Eigen::Vector3d::Zero();
+    Eigen::Vector3d ref_agreed = Eigen::Vector3d::Zero();
+    bool reported = false;  // an unresolved disagreement is reported once
+
+    Eigen::Vector3d offsetMean() const { return (p_sum - ref_sum) / std::max(1, frames); }
+    void restart() {
+      frames = 0;
+      p_sum.setZero();
+      ref_sum.setZero();
+    }
+  };
+  /// Compares camera c's measurement of the box or the hole at p_W with the other cameras' tracks
+  /// in time; when it completes the evidence of a broken calibration, drops the suspect's tracks
+  /// and returns it (else -1).
+  int checkCalibration(bool hole, int c, const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R_W,
+                       double range_m, std::int64_t t_ns);
+
   const RobotModel& model_;
   RobotData data_;
   std::vector<CameraModel> cameras_;
@@ -163,6 +231,9 @@ class TargetTracker {
   std::deque<std::pair<std::int64_t, VectorN>> joints_;
   Tracks box_;
   Tracks hole_;
+  std::vector<Disagreement> disagreements_;  // [(hole * n + measured_by) * n + track_of]
+  std::vector<bool> broken_;                 // per camera
+  std::vector<CalibrationFault> calibration_faults_;
 };
 
 }  // namespace samfov

@@ -60,5 +60,48 @@ TEST(CameraFaults, TheTrackerGatesThemAndTheMissionGoesOn) {
   EXPECT_NE(r.failure_reason.find("timeout"), std::string::npos) << r.failure_reason;
 }
 
+// cam0 knocked on its mount at 5 s by 2 cm and 2 deg (issue 14): cam0's view of the box and the
+// hole moves by about 7 cm and stays there, self-consistent. The tracker must find the broken
+// calibration from cam1's disagreement once cam1 sees the hole, name cam0, stop fusing it, and
+// the mission must insert on cam1's estimate (datasets/missions/README.md, Camera faults).
+TEST(CameraFaults, AKnockedCameraIsFoundAndTheMissionInsertsOnTheOther) {
+  const MissionSpec spec = parseMission(yaml::loadString(
+      "scene: " + std::string(SAMFOV_SOURCE_DIR) +
+          "/models/scene.yaml\n"
+          "mode: torque\n"
+          "initial_q_deg: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0]\n"
+          "video: false\n"
+          "camera_faults:\n"
+          "  - {type: extrinsic_jump, camera: cam0, at_s: 5.0, translation_m: 0.02,"
+          " rotation_deg: 2}\n",
+      "extrinsic_jump.yaml"));
+  MissionRunOptions options;
+  options.video = false;
+  const MissionResult r = runMission(spec, options);
+  std::printf(
+      "extrinsic jump: success %d, inserted %.1f mm, insertion axis %.2f mm from the true hole's,"
+      " peak force %.1f N, %.1f s sim in %.1f s wall\n",
+      r.success, r.inserted_depth_m * 1e3, r.insertion_lateral_error_m * 1e3,
+      r.peak_contact_force_N, r.sim_time_s, r.wall_time_s);
+  for (const std::string& note : r.notes) std::printf("  note: %s\n", note.c_str());
+  for (const MissionEvent& e : r.events) {
+    std::printf("  %7.2f %s -> %s: %s\n", e.t, toString(e.from), toString(e.to), e.reason.c_str());
+  }
+  bool cam0_named = false;
+  for (const std::string& note : r.notes)
+    cam0_named = cam0_named || note.rfind("cam0's calibration looks broken", 0) == 0;
+  EXPECT_TRUE(cam0_named);
+  const auto count = [&](const char* key) {
+    const auto it = r.frame_results.find(key);
+    return it == r.frame_results.end() ? 0 : it->second;
+  };
+  EXPECT_GT(count("box_rejected_calibration"), 100);
+  EXPECT_TRUE(r.success) << r.failure_reason;
+  EXPECT_GT(r.inserted_depth_m, 0.05);
+  // The hole the insertion aimed at (cam1's: cam0 no longer fused, and cam1 loses the hole under
+  // the peg, so the tracker has no hole at insert time).
+  EXPECT_LT(r.insertion_lateral_error_m, 0.003);  // measured 1.22 mm
+}
+
 }  // namespace
 }  // namespace samfov::mission

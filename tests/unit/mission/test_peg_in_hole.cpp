@@ -214,6 +214,23 @@ TEST(PegInHoleTask, LostHoleReacquiredResumes) {
   EXPECT_TRUE(resumed);
 }
 
+// In align, before the descent, the hole estimate jumps 60 mm (the tracker found cam0's
+// calibration broken and now follows cam1): the tool moves above the new estimate and waits for
+// cam1 there, instead of descending onto the box top where the old estimate was.
+TEST(PegInHoleTask, AnEstimateThatMovesFarInAlignIsApproachedAgain) {
+  Harness h;
+  const Eigen::Vector3d wrong = h.world.p_hole_true + Eigen::Vector3d(0.05, -0.035, 0.0);
+  while (h.task->state() != MissionState::kAlign && h.t < 20.0) h.run(h.t + kDt, holePose(wrong));
+  ASSERT_EQ(h.task->state(), MissionState::kAlign);
+  h.run(60.0, holePose(h.world.p_hole_true));
+  ASSERT_EQ(h.task->state(), MissionState::kDone) << h.task->failureReason();
+  int moved_events = 0;
+  for (const MissionEvent& e : h.task->events())
+    moved_events += e.reason.find("the hole estimate moved 61.0 mm") != std::string::npos;
+  EXPECT_EQ(moved_events, 1);
+  EXPECT_EQ(h.task->retries(), 0);  // no landing on the box top, no probing
+}
+
 // After a failed attempt the tool backs off with the peg still over the mouth, hiding it from
 // cam1: a hole lost then must not stop the back-off (held in the hole, cam1 would never see it
 // again); the lost timeout counts from the end of the move.

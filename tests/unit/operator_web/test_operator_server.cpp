@@ -188,6 +188,11 @@ TEST(OperatorServer, MjpegStreamDeliversPartsWithTheBoundaryAtMostStreamFps) {
   }
   EXPECT_GE(parts, 2u);
   EXPECT_LE(static_cast<double>(parts), elapsed * o.stream_fps + 2.0) << parts << " parts";
+  // The server counts a part once its write returned, which may be just after the client read
+  // it: wait for the count (a loaded machine showed 20 of 21 at once).
+  const auto deadline = Clock::now() + std::chrono::seconds(2);
+  while (server.stats().frames_streamed < static_cast<long>(parts) && Clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   EXPECT_GE(server.stats().frames_streamed, static_cast<long>(parts));
 }
 

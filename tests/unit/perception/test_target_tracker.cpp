@@ -320,28 +320,29 @@ TEST(TargetTracker, WithoutTheHolePlaceTheHoleIsNotGatedOnTheBox) {
             FrameResult::kAccepted);
 }
 
-// cam0's extrinsics are off (a 10 mm bias at the box, the same in every frame); a flange camera
-// 0.25 m above the hole is right. Averaging 100 cam0 frames from 1.3 m cannot remove the bias;
-// weighting each camera's track by its covariance plus the systematic part at its range lets
-// 10 close frames dominate.
-TEST(TargetTracker, ACloseCameraOutweighsManyFramesOfAFarBiasedOne) {
+/// cam0 on the platform, and a close camera on the flange, its optical axis down the hole axis
+/// 0.25 m above the mouth; the robot still. measure() gives a camera's view of the box (with
+/// tags) and the hole displaced by offset_W in W, with 0.5 mm of noise.
+struct CloseCameraViews {
   Fixture fx;
-  const VectorN q = fx.q(0.0);
-  forwardKinematics(fx.model, fx.data, q);
-  // The close camera: on the flange, optical axis down the hole axis, 0.25 m above the mouth.
+  VectorN q = fx.q(0.0);
   CameraModel close = fx.cam1;
-  const Eigen::Isometry3d T_W_H = fx.scene.T_W_H();
-  Eigen::Isometry3d T_W_Cc = T_W_H;
-  T_W_Cc.linear() = T_W_H.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
-  T_W_Cc.translation() += 0.25 * T_W_H.linear().col(2);
-  close.T_mount_C = framePose(fx.model, fx.data, fx.model.flange_frame).inverse() * T_W_Cc;
-  TargetTracker tracker(fx.model, {fx.cam0, close}, fx.scene);
-  for (double t = 0.0; t <= 6.0 + 1e-9; t += 0.002)
-    tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), q);
-  std::mt19937 rng(9);
-  std::normal_distribution<double> noise(0.0, 0.0005);
-  const Eigen::Vector3d bias_W(0.008, -0.006, 0.0);
-  auto measure = [&](int index, double t, const Eigen::Vector3d& offset_W, bool tags) {
+  Eigen::Isometry3d T_W_H = fx.scene.T_W_H();
+  std::mt19937 rng{9};
+  std::normal_distribution<double> noise{0.0, 0.0005};
+
+  CloseCameraViews() {
+    forwardKinematics(fx.model, fx.data, q);
+    Eigen::Isometry3d T_W_Cc = T_W_H;
+    T_W_Cc.linear() = T_W_H.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
+    T_W_Cc.translation() += 0.25 * T_W_H.linear().col(2);
+    close.T_mount_C = framePose(fx.model, fx.data, fx.model.flange_frame).inverse() * T_W_Cc;
+  }
+  void addJointStates(TargetTracker& tracker, double until_s) const {
+    for (double t = 0.0; t <= until_s + 1e-9; t += 0.002)
+      tracker.addJointState(static_cast<std::int64_t>(std::llround(t * 1e9)), q);
+  }
+  CameraFrame measure(int index, double t, const Eigen::Vector3d& offset_W, bool tags) {
     const Eigen::Isometry3d T_W_C =
         cameraPoseInWorld(fx.model, fx.data, q, index ? close : fx.cam0);
     CameraFrame f;
@@ -361,6 +362,22 @@ TEST(TargetTracker, ACloseCameraOutweighsManyFramesOfAFarBiasedOne) {
     f.hole.center_C = T_C_H.translation();
     f.hole.axis_C = T_C_H.linear().col(2);
     return f;
+  }
+};
+
+// cam0's extrinsics are off (a 10 mm bias at the box, the same in every frame); a flange camera
+// 0.25 m above the hole is right. Averaging 100 cam0 frames from 1.3 m cannot remove the bias;
+// weighting each camera's track by its covariance plus the systematic part at its range lets
+// 10 close frames dominate. The bias is within both calibrations' error: no calibration fault.
+TEST(TargetTracker, ACloseCameraOutweighsManyFramesOfAFarBiasedOne) {
+  CloseCameraViews v;
+  Fixture& fx = v.fx;
+  const Eigen::Isometry3d& T_W_H = v.T_W_H;
+  TargetTracker tracker(fx.model, {fx.cam0, v.close}, fx.scene);
+  v.addJointStates(tracker, 6.0);
+  const Eigen::Vector3d bias_W(0.008, -0.006, 0.0);
+  auto measure = [&](int index, double t, const Eigen::Vector3d& offset_W, bool tags) {
+    return v.measure(index, t, offset_W, tags);
   };
   double t = 0.1;
   for (int i = 0; i < 100; ++i, t += 1.0 / 30.0) tracker.addFrame(measure(0, t, bias_W, true));
@@ -400,6 +417,84 @@ TEST(TargetTracker, ACloseCameraOutweighsManyFramesOfAFarBiasedOne) {
       "[tracker] cam0 biased 10 mm: hole error %.2f mm from cam0 alone, %.2f mm with 10 "
       "frames of a camera 0.25 m away, %.2f mm 2 s after that camera stopped\n",
       1e3 * cam0_only, 1e3 * fused, 1e3 * stale);
+  EXPECT_TRUE(tracker.calibrationFaults().empty());
+  EXPECT_FALSE(tracker.calibrationBroken(0));
+}
+
+// A knock on a camera's mount (issue 14: 2 cm / 2 deg) makes it self-consistent but wrong: its
+// track jumps, and the other camera's view disagrees with it by the same offset frame after
+// frame. The knocked camera is named, never fused again, and the fused hole follows the other.
+void expectKnockedCameraIsNamed(int knocked, const Eigen::Vector3d& knock_W) {
+  CloseCameraViews v;
+  TargetTracker tracker(v.fx.model, {v.fx.cam0, v.close}, v.fx.scene);
+  v.addJointStates(tracker, 4.0);
+  const auto offset = [&](int index, bool after) {
+    return after && index == knocked ? knock_W : Eigen::Vector3d::Zero();
+  };
+  double t = 0.1;
+  for (int i = 0; i < 30; ++i, t += 1.0 / 30.0) {
+    for (int c : {0, 1})
+      EXPECT_EQ(tracker.addFrame(v.measure(c, t, offset(c, false), true)).first,
+                FrameResult::kAccepted);
+  }
+  int rejected_calibration = 0, frames_to_fault = 0;
+  for (int i = 0; i < 60; ++i, t += 1.0 / 30.0) {
+    for (int c : {0, 1}) {
+      const FrameResult r = tracker.addFrame(v.measure(c, t, offset(c, true), true)).second;
+      rejected_calibration += r == FrameResult::kRejectedCalibration && c == knocked;
+    }
+    if (tracker.calibrationFaults().empty()) frames_to_fault = i + 1;
+  }
+  ASSERT_EQ(tracker.calibrationFaults().size(), 1u);
+  const CalibrationFault& f = tracker.calibrationFaults().front();
+  EXPECT_EQ(f.suspect, knocked);
+  EXPECT_TRUE(tracker.calibrationBroken(knocked));
+  EXPECT_FALSE(tracker.calibrationBroken(1 - knocked));
+  EXPECT_NEAR(f.disagreement_m, knock_W.norm(), 0.003);
+  // Named after the track jumped (5 outliers) and 10 disagreeing frames, with the other camera's
+  // frames interleaved: well within a second at 30 Hz.
+  EXPECT_LE(frames_to_fault, 16);
+  EXPECT_GE(rejected_calibration, 60 - frames_to_fault - 1);
+  const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+  EXPECT_EQ(tracker.hole(t_ns, knocked).status, TargetStatus::kLost);
+  const TargetEstimate hole = tracker.hole(t_ns);
+  ASSERT_EQ(hole.status, TargetStatus::kTracking);
+  const double error = (hole.T_W.translation() - v.T_W_H.translation()).norm();
+  std::printf("[tracker] camera %d knocked %.0f mm: named after %d frames, hole error %.2f mm\n",
+              knocked, 1e3 * knock_W.norm(), frames_to_fault, 1e3 * error);
+  EXPECT_LT(error, 0.002);
+}
+
+// cam0, 1.3 m away: 2 cm and 2 deg move its view of the hole by about 60 mm.
+TEST(TargetTracker, AKnockedFarCameraIsNamedAndDropped) {
+  expectKnockedCameraIsNamed(0, Eigen::Vector3d(0.045, -0.035, 0.02));
+}
+
+// The close camera knocked: 2 cm / 2 deg at 0.25 m is about 29 mm, under the outlier gate, so
+// its track does not jump. The range prior alone would blame cam0, whose systematic error is the
+// larger; that the close camera's view moved since the two agreed names it.
+TEST(TargetTracker, AKnockedCloseCameraIsNamedByItsMove) {
+  expectKnockedCameraIsNamed(1, Eigen::Vector3d(0.02, 0.02, -0.005));
+}
+
+// The box really moves 60 mm where only the close camera sees it (cam0's view is blocked): the
+// close camera's view moved and cam0's did not, as for a knock, but cam0 stopped seeing, so it
+// is no calibration fault: the close camera re-acquires the box and the hole at the new place.
+TEST(TargetTracker, ATargetMovedWhereOneCameraSeesItIsNoCalibrationFault) {
+  CloseCameraViews v;
+  TargetTracker tracker(v.fx.model, {v.fx.cam0, v.close}, v.fx.scene);
+  v.addJointStates(tracker, 4.0);
+  double t = 0.1;
+  for (int i = 0; i < 30; ++i, t += 1.0 / 30.0)
+    for (int c : {0, 1}) tracker.addFrame(v.measure(c, t, Eigen::Vector3d::Zero(), true));
+  const Eigen::Vector3d moved(0.045, -0.035, 0.02);
+  for (int i = 0; i < 30; ++i, t += 1.0 / 30.0) tracker.addFrame(v.measure(1, t, moved, true));
+  EXPECT_TRUE(tracker.calibrationFaults().empty());
+  EXPECT_FALSE(tracker.calibrationBroken(1));
+  const std::int64_t t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+  const TargetEstimate hole = tracker.hole(t_ns);
+  ASSERT_EQ(hole.status, TargetStatus::kTracking);
+  EXPECT_LT((hole.T_W.translation() - (v.T_W_H.translation() + moved)).norm(), 0.002);
 }
 
 // A camera's first measurement far from the other camera's track is an outlier, not a new
