@@ -13,32 +13,40 @@
 namespace samfov::mission {
 namespace {
 
-TEST(CameraFaults, TheTrackerGatesThemAndTheMissionGoesOn) {
-  const MissionSpec spec = parseMission(
-      yaml::loadString("scene: " + std::string(SAMFOV_SOURCE_DIR) +
-                           "/models/scene.yaml\n"
-                           "mode: torque\n"
-                           "initial_q_deg: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0]\n"
-                           "timeout_s: 12\n"
-                           "video: false\n"
-                           "camera_faults:\n"
-                           "  - {type: wrong_timestamp, camera: cam0, at_s: 5.0, value_s: 0.5}\n"
-                           "  - {type: drop, camera: both, at_s: 6.0, duration_s: 1.0}\n"
-                           "  - {type: late, camera: cam0, at_s: 8.0, value_s: 0.2}\n"
-                           "  - {type: corrupt, camera: both, at_s: 10.0, duration_s: 0.1}\n",
-                       "camera_faults.yaml"));
+/// The default mission from the scenarios' start configuration with `camera_faults` (YAML lines),
+/// run without video; prints the tracker's answers, the notes and the events.
+MissionResult runWithCameraFaults(const std::string& extra_keys, const std::string& faults) {
+  const MissionSpec spec =
+      parseMission(yaml::loadString("scene: " + std::string(SAMFOV_SOURCE_DIR) +
+                                        "/models/scene.yaml\n"
+                                        "mode: torque\n"
+                                        "initial_q_deg: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0]\n"
+                                        "video: false\n" +
+                                        extra_keys + "camera_faults:\n" + faults,
+                                    "camera_faults.yaml"));
   MissionRunOptions options;
   options.video = false;
   const MissionResult r = runMission(spec, options);
+  for (const auto& [name, count] : r.frame_results) std::printf("  %s %d\n", name.c_str(), count);
+  for (const std::string& note : r.notes) std::printf("  note: %s\n", note.c_str());
+  for (const MissionEvent& e : r.events) {
+    std::printf("  %7.2f %s -> %s: %s\n", e.t, toString(e.from), toString(e.to), e.reason.c_str());
+  }
+  return r;
+}
+
+TEST(CameraFaults, TheTrackerGatesThemAndTheMissionGoesOn) {
+  const MissionResult r =
+      runWithCameraFaults("timeout_s: 12\n",
+                          "  - {type: wrong_timestamp, camera: cam0, at_s: 5.0, value_s: 0.5}\n"
+                          "  - {type: drop, camera: both, at_s: 6.0, duration_s: 1.0}\n"
+                          "  - {type: late, camera: cam0, at_s: 8.0, value_s: 0.2}\n"
+                          "  - {type: corrupt, camera: both, at_s: 10.0, duration_s: 0.1}\n");
   std::printf(
       "camera faults: %d fault frames of %d; tracker error at insert box %.2f hole %.2f mm;"
       " %.1f s sim in %.1f s wall\n",
       r.camera_fault_frames, r.camera_frames, r.box_error_at_insert_m * 1e3,
       r.hole_error_at_insert_m * 1e3, r.sim_time_s, r.wall_time_s);
-  for (const auto& [name, count] : r.frame_results) std::printf("  %s %d\n", name.c_str(), count);
-  for (const MissionEvent& e : r.events) {
-    std::printf("  %7.2f %s -> %s: %s\n", e.t, toString(e.from), toString(e.to), e.reason.c_str());
-  }
   // The faults acted: 1 timestamp, 2 x 30 dropped, 1 late, 2 x 3 corrupt exposures (boundaries
   // may add one each).
   EXPECT_GE(r.camera_fault_frames, 68);
@@ -65,28 +73,14 @@ TEST(CameraFaults, TheTrackerGatesThemAndTheMissionGoesOn) {
 // calibration from cam1's disagreement once cam1 sees the hole, name cam0, stop fusing it, and
 // the mission must insert on cam1's estimate (datasets/missions/README.md, Camera faults).
 TEST(CameraFaults, AKnockedCameraIsFoundAndTheMissionInsertsOnTheOther) {
-  const MissionSpec spec = parseMission(yaml::loadString(
-      "scene: " + std::string(SAMFOV_SOURCE_DIR) +
-          "/models/scene.yaml\n"
-          "mode: torque\n"
-          "initial_q_deg: [0, 0, -16.2, 0, 68.3, 0, 84.5, 0]\n"
-          "video: false\n"
-          "camera_faults:\n"
-          "  - {type: extrinsic_jump, camera: cam0, at_s: 5.0, translation_m: 0.02,"
-          " rotation_deg: 2}\n",
-      "extrinsic_jump.yaml"));
-  MissionRunOptions options;
-  options.video = false;
-  const MissionResult r = runMission(spec, options);
+  const MissionResult r = runWithCameraFaults("",
+                                              "  - {type: extrinsic_jump, camera: cam0, at_s: 5.0, "
+                                              "translation_m: 0.02, rotation_deg: 2}\n");
   std::printf(
       "extrinsic jump: success %d, inserted %.1f mm, insertion axis %.2f mm from the true hole's,"
       " peak force %.1f N, %.1f s sim in %.1f s wall\n",
       r.success, r.inserted_depth_m * 1e3, r.insertion_lateral_error_m * 1e3,
       r.peak_contact_force_N, r.sim_time_s, r.wall_time_s);
-  for (const std::string& note : r.notes) std::printf("  note: %s\n", note.c_str());
-  for (const MissionEvent& e : r.events) {
-    std::printf("  %7.2f %s -> %s: %s\n", e.t, toString(e.from), toString(e.to), e.reason.c_str());
-  }
   bool cam0_named = false;
   for (const std::string& note : r.notes)
     cam0_named = cam0_named || note.rfind("cam0's calibration looks broken", 0) == 0;
