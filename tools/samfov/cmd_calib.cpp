@@ -11,6 +11,7 @@
 #include "samfov/calibration/calibration_report.hpp"
 #include "samfov/calibration/robot_poses.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/core/rotation.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/camera_io.hpp"
@@ -97,7 +98,7 @@ int runHandEye(const HandEyeCliOptions& opt, HandEyeSetup setup) {
   const ProgressFn progress = progressPrinter(opt.quiet);
 
   std::vector<PosedImage> posed;
-  if (std::filesystem::is_directory(opt.poses)) {
+  if (isDirectory(opt.poses)) {
     const std::string cam = !opt.dataset_camera.empty()
                                 ? opt.dataset_camera
                                 : (setup == HandEyeSetup::kEyeInHand ? "cam1" : "cam0");

@@ -18,6 +18,7 @@
 #include "option_checks.hpp"
 #include "samfov/control/controller_gains_io.hpp"
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/dataset/dataset_reader.hpp"
 #include "samfov/eval/campaign_summary.hpp"
 #include "samfov/eval/sequence_evaluator.hpp"
@@ -232,7 +233,7 @@ int mergeCli(const EvalCliOptions& opt) {
   std::vector<std::string> seen;
   for (const std::string& dir : opt.merge_dirs) {
     const fs::path root = fs::path(dir) / "sequences";
-    if (!fs::is_directory(root))
+    if (!isDirectory(root.string()))
       throw Error(dir, "not an eval output (expected a sequences/ folder)");
     std::vector<fs::path> seqs;
     for (const fs::directory_entry& e : fs::directory_iterator(root))

@@ -25,6 +25,11 @@ std::string unreadableFileReason(const std::string& path) {
   return "";
 }
 
+bool isDirectory(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_directory(path, ec) && !ec;
+}
+
 void requireReadableFile(const std::string& path, const std::string& what) {
   const std::string reason = unreadableFileReason(path);
   if (!reason.empty())

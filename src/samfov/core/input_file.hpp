@@ -17,4 +17,8 @@ std::string unreadableFileReason(const std::string& path);
 /// readable regular file. `what` names the file's role, e.g. "URDF file", "image file".
 void requireReadableFile(const std::string& path, const std::string& what);
 
+/// Whether `path` is an existing directory. Never throws: a name too long, a permission denied or
+/// a loop of links is "no" (std::filesystem::is_directory without an error_code throws there).
+bool isDirectory(const std::string& path);
+
 }  // namespace samfov

@@ -152,7 +152,7 @@ bool readCamera(const fs::path& root, const std::string& name, bool required,
                 const DatasetLoadOptions& options, Reporter& report, CameraStream* stream) {
   const fs::path dir = root / name;
   const fs::path csv_path = dir / "data.csv";
-  if (!fs::is_directory(dir)) {
+  if (!isDirectory(dir.string())) {
     if (required) {
       throw Error(csv_path.string(), "missing: expected the camera folder '" + name +
                                          "' with data.csv (#timestamp [ns],filename)");
@@ -204,7 +204,7 @@ bool readCamera(const fs::path& root, const std::string& name, bool required,
       continue;
     }
     f.path = (dir / "data" / f.filename).string();
-    if (options.check_image_files && !fs::is_regular_file(f.path)) {
+    if (options.check_image_files && !unreadableFileReason(f.path).empty()) {
       report.add(
           IssueReason::kMissingImage, f.path, 0,
           "listed on line " + std::to_string(row.line) + " of " + csv.file + " but not found");
@@ -216,7 +216,7 @@ bool readCamera(const fs::path& root, const std::string& name, bool required,
   for (auto& [frame, line] : frames) stream->frames.push_back(std::move(frame));
 
   const fs::path sensor_path = dir / "sensor.yaml";
-  if (!fs::is_regular_file(sensor_path)) {
+  if (!unreadableFileReason(sensor_path.string()).empty()) {
     report.add(IssueReason::kMissingSensorYaml, sensor_path.string(), 0,
                "no sensor.yaml: the camera's intrinsics and extrinsics are unknown");
   } else {
@@ -233,7 +233,7 @@ bool readCamera(const fs::path& root, const std::string& name, bool required,
 bool readOptionalCsv(const fs::path& root, const std::string& folder, const std::string& without,
                      Reporter& report, RawCsv* csv) {
   const fs::path dir = root / folder;
-  if (!fs::is_directory(dir)) {
+  if (!isDirectory(dir.string())) {
     report.add(IssueReason::kMissingFolder, dir.string(), 0, "no " + folder + "/: " + without);
     return false;
   }
@@ -463,7 +463,7 @@ int Dataset::skippedCount() const {
 }
 
 Dataset loadDataset(const std::string& dir, const DatasetLoadOptions& options) {
-  if (!fs::is_directory(dir)) throw Error(dir, "not a folder: expected a dataset folder");
+  if (!isDirectory(dir)) throw Error(dir, "not a folder: expected a dataset folder");
   if (options.cameras.empty()) throw Error(dir, "no camera folders asked for");
   Dataset out;
   out.dir = dir;

@@ -1,4 +1,5 @@
 #include "samfov/mission/closed_loop_runner.hpp"
+#include "samfov/core/input_file.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -244,7 +245,7 @@ RunResult runScenario(const Scenario& scenario, const RunOptions& options) {
     // The gains and the scenario as used, so the folder reproduces the run.
     std::ofstream gains_out((std::filesystem::path(options.out_dir) / "gains.yaml").string());
     gains_out << controllerGainsToYaml(gains);
-    if (!scenario.source_file.empty() && std::filesystem::exists(scenario.source_file)) {
+    if (unreadableFileReason(scenario.source_file).empty()) {
       std::error_code ec;
       std::filesystem::copy_file(scenario.source_file,
                                  std::filesystem::path(options.out_dir) / "scenario.yaml",

@@ -1,4 +1,5 @@
 #include "samfov/mission/loop_setup.hpp"
+#include "samfov/core/input_file.hpp"
 
 #include <filesystem>
 
@@ -63,7 +64,7 @@ ControllerGains scenarioGains(const Scenario& scenario, const std::string& gains
                               std::vector<std::string>& notes) {
   ControllerGains gains;
   std::string path = gains_path;
-  if (path.empty() && std::filesystem::exists(defaultControllerGainsPath())) {
+  if (path.empty() && unreadableFileReason(defaultControllerGainsPath()).empty()) {
     path = defaultControllerGainsPath();
   }
   if (!path.empty()) {

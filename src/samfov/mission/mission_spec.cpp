@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/default_camera_path.hpp"
@@ -38,8 +39,9 @@ std::string existingPath(const yaml::Node& node, const char* key) {
   const std::filesystem::path value = node[key].asString();
   const std::filesystem::path base = std::filesystem::path(node.file).parent_path();
   const std::string path = (value.is_absolute() || base.empty() ? value : base / value).string();
-  if (!std::filesystem::is_regular_file(path)) {
-    node[key].fail("file '" + path + "' does not exist or is not a file");
+  // unreadableFileReason never throws: a name too long for the file system is a reason too.
+  if (const std::string why = unreadableFileReason(path); !why.empty()) {
+    node[key].fail("file '" + path + "' does not exist or is not a file (" + why + ")");
   }
   return path;
 }

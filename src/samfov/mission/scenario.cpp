@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "samfov/core/error.hpp"
+#include "samfov/core/input_file.hpp"
 #include "samfov/core/rotation.hpp"
 
 namespace samfov::mission {
@@ -124,8 +125,8 @@ void parseScenarioKeys(const yaml::Node& root, Scenario& s) {
     const std::filesystem::path urdf = root["urdf"].asString();
     const std::filesystem::path base = std::filesystem::path(root.file).parent_path();
     s.urdf_path = (urdf.is_absolute() || base.empty() ? urdf : base / urdf).string();
-    if (!std::filesystem::exists(s.urdf_path)) {
-      root["urdf"].fail("file '" + s.urdf_path + "' does not exist");
+    if (const std::string why = unreadableFileReason(s.urdf_path); !why.empty()) {
+      root["urdf"].fail("file '" + s.urdf_path + "' does not exist or is not a file (" + why + ")");
     }
   }
 
