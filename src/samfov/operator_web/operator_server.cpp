@@ -288,6 +288,17 @@ struct OperatorServer::Impl {
         reply(res, 403, "forbidden: Host must be a loopback name for a loopback server");
         return httplib::Server::HandlerResponse::Handled;
       }
+      // RFC 9110: a Content-Length that is not digits is a bad request. httplib reads "-5" as a
+      // huge length or none, depending on what has arrived: answer it the same way every time.
+      if (req.has_header("Content-Length")) {
+        const std::string length = req.get_header_value("Content-Length");
+        if (length.empty() || length.find_first_not_of("0123456789") != std::string::npos) {
+          reply(res, 400,
+                "bad request: Content-Length '" + length.substr(0, 20) +
+                    "' is not a number of bytes");
+          return httplib::Server::HandlerResponse::Handled;
+        }
+      }
       for (const Route& route : kRoutes) {
         if (req.path != route.path) continue;
         const std::string allow = route.allow;

@@ -68,6 +68,16 @@ std::string rawExchange(int port, const std::string& bytes, bool half_close) {
 }
 
 // A 4xx status line, or nothing (the server closed the connection).
+/// Waits up to 2 s for `done` (the server counts a request in its logger, after the reply went
+/// out, so a client can see the reply before the count).
+template <typename Pred>
+bool eventually(Pred done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!done() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  return done();
+}
+
 bool rejected(const std::string& reply) {
   return reply.empty() || (reply.rfind("HTTP/1.1 4", 0) == 0);
 }
@@ -175,11 +185,13 @@ TEST(OperatorServer, MjpegStreamDeliversPartsWithTheBoundaryAtMostStreamFps) {
   publisher.join();
   EXPECT_EQ(content_type, "multipart/x-mixed-replace; boundary=samfovframe");
   std::size_t parts = 0;
+  long complete_parts = 0;
   std::size_t at = 0;
   const std::string head = "--samfovframe\r\nContent-Type: image/jpeg\r\nContent-Length: 6\r\n\r\n";
   while ((at = received.find(head, at)) != std::string::npos) {
     ++parts;
     if (at + head.size() + 8 <= received.size()) {
+      ++complete_parts;
       const std::string body = received.substr(at + head.size(), 8);
       EXPECT_EQ(body.substr(0, 2), "\xff\xd8");
       EXPECT_EQ(body.substr(4, 4), "\xff\xd9\r\n");
@@ -188,12 +200,10 @@ TEST(OperatorServer, MjpegStreamDeliversPartsWithTheBoundaryAtMostStreamFps) {
   }
   EXPECT_GE(parts, 2u);
   EXPECT_LE(static_cast<double>(parts), elapsed * o.stream_fps + 2.0) << parts << " parts";
-  // The server counts a part once its write returned, which may be just after the client read
-  // it: wait for the count (a loaded machine showed 20 of 21 at once).
-  const auto deadline = Clock::now() + std::chrono::seconds(2);
-  while (server.stats().frames_streamed < static_cast<long>(parts) && Clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  EXPECT_GE(server.stats().frames_streamed, static_cast<long>(parts));
+  // The server counts a part once its last write returned, which may be just after the client
+  // read it; a part whose body did not arrive before the client hung up may not count.
+  EXPECT_TRUE(eventually([&] { return server.stats().frames_streamed >= complete_parts; }))
+      << server.stats().frames_streamed << " of " << complete_parts;
 }
 
 TEST_F(ServerTest, PostedInputIsWhatWebInputReads) {
@@ -239,7 +249,8 @@ TEST_F(ServerTest, BadBodiesGet400WithAReasonAndLeaveTheInputAlone) {
   auto wrong_type = c.Post("/api/input", R"({"axes": {}})", "text/plain");
   EXPECT_EQ(wrong_type->status, 415);
   EXPECT_EQ(server_.stats().inputs, 1);
-  EXPECT_GE(server_.stats().rejected, 9);
+  EXPECT_TRUE(eventually([&] { return server_.stats().rejected >= 9; }))
+      << server_.stats().rejected;
 }
 
 TEST_F(ServerTest, OversizedBodyIs413AndServingGoesOn) {
