@@ -4,6 +4,7 @@
 // Decoding is capped by OPENCV_IO_MAX_IMAGE_PIXELS (tools/fuzz.sh, ctest), and images are shrunk
 // to at most 320 px a side so an exec stays in milliseconds.
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -37,8 +38,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (image.empty()) return;
     const int side = std::max(image.cols, image.rows);
     if (side > 320) {
+      // The size given, at least 1 px a side: a scale alone rounds a 1000 x 3 image to 320 x 0,
+      // which cv::resize refuses (the harness's own bug, found by the fuzzer).
       const double s = 320.0 / side;
-      cv::resize(image, image, cv::Size(), s, s, cv::INTER_AREA);
+      const cv::Size shrunk(std::max(1, static_cast<int>(std::lround(image.cols * s))),
+                            std::max(1, static_cast<int>(std::lround(image.rows * s))));
+      cv::resize(image, image, shrunk, 0, 0, cv::INTER_AREA);
     }
     if (image.cols < 1 || image.rows < 1) return;
     const samfov::GrayImageView view{image.data, image.cols, image.rows,
