@@ -32,12 +32,13 @@
 /// wrong: its box and hole move together, so the hole-on-box gate cannot see it, and its track
 /// simply restarts at the wrong place. Two cameras can: when a camera's measurements of a target
 /// disagree with another camera's track in time, beyond both covariances and both systematic
-/// parts, frame after frame by about the same offset, one of the two calibrations broke. The
-/// suspect is the camera whose own track jumped (re-initialised after outliers) since the two
-/// last agreed: a knock moves a static target in that camera's view only. If neither or both
-/// jumped, it is the camera whose systematic error at its range is the larger (the same mount
-/// error moves its world estimate farther: 2 deg is 70 mm at 2 m, 7 mm at 0.2 m). Its tracks are
-/// dropped, it is never fused again (kRejectedCalibration), and calibrationFaults() says why.
+/// parts, frame after frame by about the same offset, while the other camera goes on seeing,
+/// one of the two calibrations broke. The suspect is the camera whose view of the target moved
+/// since the two last agreed (a knock moves a static target in that camera's view only); else
+/// the one whose own track jumped (re-initialised after outliers) since; else the one whose
+/// systematic error at its range is the larger (the same mount error moves its world estimate
+/// farther: 2 deg is 70 mm at 2 m, 7 mm at 0.2 m). Its tracks are dropped, it is never fused
+/// again (kRejectedCalibration), and calibrationFaults() says why.
 
 #include <algorithm>
 #include <cstdint>
@@ -87,9 +88,9 @@ struct TargetTrackerOptions {
   /// first, or seen by one only). 0 frames: never checked.
   double calibration_gate_m = 0.008;
   int calibration_frames = 10;
-  /// Without a jump to tell, the suspect is named only if its systematic standard deviation is
-  /// this many times the other camera's; below, the disagreement is reported without a suspect
-  /// and nothing changes.
+  /// Without a move or a jump to tell, the suspect is named only if its systematic standard
+  /// deviation is this many times the other camera's; below, the disagreement is reported without a
+  /// suspect and nothing changes.
   double calibration_suspect_ratio = 2.0;
 };
 
