@@ -1,9 +1,8 @@
 #include "samfov/mission/mission_spec.hpp"
 
-#include <filesystem>
 
 #include "samfov/core/error.hpp"
-#include "samfov/core/input_file.hpp"
+#include "samfov/mission/yaml_file_path.hpp"
 #include "samfov/model/scene.hpp"
 #include "samfov/model/urdf_loader.hpp"
 #include "samfov/perception/default_camera_path.hpp"
@@ -35,21 +34,10 @@ double inRange(const yaml::Node& node, const char* key, double fallback, double 
   return value;
 }
 
-std::string existingPath(const yaml::Node& node, const char* key) {
-  const std::filesystem::path value = node[key].asString();
-  const std::filesystem::path base = std::filesystem::path(node.file).parent_path();
-  const std::string path = (value.is_absolute() || base.empty() ? value : base / value).string();
-  // unreadableFileReason never throws: a name too long for the file system is a reason too.
-  if (const std::string why = unreadableFileReason(path); !why.empty()) {
-    node[key].fail("file '" + path + "' does not exist or is not a file (" + why + ")");
-  }
-  return path;
-}
-
 void parseCamera(const yaml::Node& node, CameraSensorSpec& cam) {
   if (!node.isMap()) node.fail("expected a map of camera keys");
   node.requireOnlyKeys({"calibration", "exposure_ms", "latency_ms", "noise_std", "supersample"});
-  if (node.has("calibration")) cam.calibration_path = existingPath(node, "calibration");
+  if (node.has("calibration")) cam.calibration_path = existingFilePath(node, "calibration");
   cam.exposure_s = inRange(node, "exposure_ms", cam.exposure_s * 1e3, 0.0, 100.0) * 1e-3;
   cam.latency_s = inRange(node, "latency_ms", cam.latency_s * 1e3, 0.0, 1000.0) * 1e-3;
   cam.noise_std = inRange(node, "noise_std", cam.noise_std, 0.0, 100.0);
@@ -77,7 +65,7 @@ MissionSpec parseMission(const yaml::Node& root) {
   parseScenarioKeys(root, m.robot);
   if (root.has("camera_faults")) m.camera_faults = parseCameraFaults(root["camera_faults"]);
   m.description = m.robot.description;
-  m.scene_path = root.has("scene") ? existingPath(root, "scene") : defaultScenePath();
+  m.scene_path = root.has("scene") ? existingFilePath(root, "scene") : defaultScenePath();
   m.cam0.calibration_path = defaultCameraPath("cam0");
   m.cam1.calibration_path = defaultCameraPath("cam1");
   if (root.has("cameras")) {
@@ -99,7 +87,7 @@ MissionSpec parseMission(const yaml::Node& root) {
     f.requireOnlyKeys({"enabled", "rate_hz", "config"});
     m.fov.enabled = f.getBool("enabled", m.fov.enabled);
     m.fov.rate_hz = inRange(f, "rate_hz", m.fov.rate_hz, 0.1, 100.0);
-    if (f.has("config")) m.fov.config_path = existingPath(f, "config");
+    if (f.has("config")) m.fov.config_path = existingFilePath(f, "config");
   }
   if (root.has("insertion")) {
     const yaml::Node n = root["insertion"];

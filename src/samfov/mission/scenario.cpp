@@ -1,11 +1,10 @@
 #include "samfov/mission/scenario.hpp"
 
 #include <cmath>
-#include <filesystem>
 
 #include "samfov/core/error.hpp"
-#include "samfov/core/input_file.hpp"
 #include "samfov/core/rotation.hpp"
+#include "samfov/mission/yaml_file_path.hpp"
 
 namespace samfov::mission {
 namespace {
@@ -122,12 +121,7 @@ void parseScenarioKeys(const yaml::Node& root, Scenario& s) {
   s.source_file = root.file;
   s.description = root.getString("description", "");
   if (root.has("urdf")) {
-    const std::filesystem::path urdf = root["urdf"].asString();
-    const std::filesystem::path base = std::filesystem::path(root.file).parent_path();
-    s.urdf_path = (urdf.is_absolute() || base.empty() ? urdf : base / urdf).string();
-    if (const std::string why = unreadableFileReason(s.urdf_path); !why.empty()) {
-      root["urdf"].fail("file '" + s.urdf_path + "' does not exist or is not a file (" + why + ")");
-    }
+    s.urdf_path = existingFilePath(root, "urdf");
   }
 
   const std::string mode = root.getString("mode", "torque");
